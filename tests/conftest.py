@@ -1,4 +1,16 @@
-"""Shared fixtures: the built FMUs (built once per session, only if stale)."""
+"""Shared fixtures (the built FMUs, built once per session, only if stale) and the test tiers.
+
+Every test module has one tier in TIERS (tests/test_tiers.py holds that each module is listed):
+
+* ``unit``: the library in process, fast;
+* ``fmu``: builds or loads the FMUs (fmpy, fresh processes, hosts), still fast;
+* ``e2e``: full scenario runs, sweeps, anything over about 15 s;
+* ``campaign``: the fault campaigns.
+
+The default ``python -m pytest`` deselects ``e2e`` and ``campaign`` (pyproject.toml, addopts);
+``python -m pytest -m ""`` runs everything. A slow test in a fast module carries its own
+``@pytest.mark.e2e``.
+"""
 
 from pathlib import Path
 
@@ -9,6 +21,77 @@ from vga_fmu.fmi.models import FMU_MODULES
 
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "fmus"
+
+#: the tier of every test module (file stem -> marker)
+TIERS = {
+    "test_actuator_host_view": "fmu",
+    "test_bus_energy": "fmu",
+    "test_c_host": "fmu",
+    "test_catalogue": "unit",
+    "test_campaign_archives": "campaign",
+    "test_campaign_builds": "campaign",
+    "test_campaign_cli": "campaign",
+    "test_campaign_fmus": "campaign",
+    "test_campaign_paths": "campaign",
+    "test_campaign_scenarios": "campaign",
+    "test_campaign_sweeps": "campaign",
+    "test_checks": "unit",
+    "test_ci_recipes": "fmu",
+    "test_comfort": "unit",
+    "test_compiled": "fmu",
+    "test_contract": "fmu",
+    "test_control": "unit",
+    "test_cosim_run": "fmu",
+    "test_cosim_scenario": "fmu",
+    "test_cosim_signals": "unit",
+    "test_doc_claims": "fmu",
+    "test_drive": "unit",
+    "test_em_actuator": "fmu",
+    "test_expect": "fmu",
+    "test_files_safety": "fmu",
+    "test_fmi3": "fmu",
+    "test_fmu_doc": "fmu",
+    "test_fmu_isolation": "fmu",
+    "test_fmus": "fmu",
+    "test_full_car": "fmu",
+    "test_full_car_control": "fmu",
+    "test_full_car_host_example": "fmu",
+    "test_full_car_scenarios": "unit",
+    "test_hostenv": "fmu",
+    "test_kinematics": "unit",
+    "test_libcosim_exit": "fmu",
+    "test_loops": "unit",
+    "test_paper_figures": "fmu",
+    "test_paper_power": "fmu",
+    "test_parameter_ranges": "fmu",
+    "test_parameters": "unit",
+    "test_plots_style": "unit",
+    "test_readme_commands": "fmu",
+    "test_reference": "fmu",
+    "test_report": "fmu",
+    "test_road": "fmu",
+    "test_scenario_safety": "fmu",
+    "test_skyhook": "fmu",
+    "test_ssp": "fmu",
+    "test_ssp_full_car": "fmu",
+    "test_sweep": "fmu",
+    "test_tiers": "unit",
+    "test_vehicle": "fmu",
+    "test_vehicle_geometry": "unit",
+    "test_vehicle_layout": "unit",
+    "test_vehicle_scenarios": "unit",
+    "test_vga_actuator": "fmu",
+}
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Give each test its module's tier (before ``-m`` deselects; a module not in TIERS gets none,
+    and tests/test_tiers.py fails naming it)."""
+    for item in items:
+        tier = TIERS.get(Path(str(item.fspath)).stem)
+        if tier is not None:
+            item.add_marker(tier)
 
 
 @pytest.fixture(scope="session")

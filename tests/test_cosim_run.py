@@ -42,17 +42,39 @@ def _max_rel_diff(a, b):
     return worst
 
 
+def _assert_agree(res):
+    a, b = res["fmu"].data, res["direct"].data
+    assert a.dtype.names == b.dtype.names and a.shape == b.shape
+    assert _max_rel_diff(a, b) <= AGREE_RTOL
+    for name, v in res["direct"].metrics.items():
+        assert res["fmu"].metrics[name] == pytest.approx(v, rel=AGREE_RTOL, abs=1e-9)
+
+
+#: the default tier's backend agreement: every shipped scenario, its first SHORT_STOP seconds
+SHORT_STOP = 0.2
+
+
+@pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda p: p.stem)
+def test_fmu_and_direct_backends_agree_on_the_first_steps(path, fmu_dir):
+    """Each scenario's wiring, parameters and signals, shortened to SHORT_STOP s (no summary, expect, plots:
+    their windows lie in the full run); the full runs with their expect: sections are the e2e test below."""
+    spec = yaml.safe_load(path.read_text())
+    for section in ("summary", "expect", "plots"):
+        spec.pop(section, None)
+    spec["simulation"]["stop_time"] = min(SHORT_STOP, float(spec["simulation"]["stop_time"]))
+    res = {b: run_scenario(spec, backend=b, fmu_dir=fmu_dir, base_dir=path.parent) for b in ("fmu", "direct")}
+    _assert_agree(res)
+    assert float(res["fmu"]["time"][-1]) == pytest.approx(spec["simulation"]["stop_time"])
+
+
+@pytest.mark.e2e
 @pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda p: p.stem)
 def test_fmu_and_direct_backends_agree(path, fmu_dir, fig11):
     if path == FIG11:
         res = fig11
     else:
         res = {b: run_scenario(path, backend=b, fmu_dir=fmu_dir) for b in ("fmu", "direct")}
-    a, b = res["fmu"].data, res["direct"].data
-    assert a.dtype.names == b.dtype.names and a.shape == b.shape
-    assert _max_rel_diff(a, b) <= AGREE_RTOL
-    for name, v in res["direct"].metrics.items():
-        assert res["fmu"].metrics[name] == pytest.approx(v, rel=AGREE_RTOL, abs=1e-9)
+    _assert_agree(res)
     # the shipped scenario keeps its own expect: section, run in full, on both backends
     for backend, r in res.items():
         assert r.passed, (backend, [format_line(c) for c in r.expectations if not c.ok])
