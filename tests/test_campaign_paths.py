@@ -2,7 +2,7 @@
 
 A user name with an accent puts one in TEMP on Windows; a ``%`` or a ``+`` in a folder name is rare
 but legal. pythonfmu 0.7 FMUs crash their host (SIGSEGV in ``fmi2Instantiate``) when they are
-extracted under such a folder (benchmarks/tmpdir_uri/repro.py, docs/vehicle-integration.md,
+extracted under such a folder (tools/upstream/tmpdir_uri/repro.py, docs/vehicle-integration.md,
 "Temporary folders"). Each case runs the Fig. 11 scenario for 0.12 s through the fmu backend in a
 fresh interpreter with TMPDIR set to a folder of that name (holding a file of the user's) and is
 

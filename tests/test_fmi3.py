@@ -305,7 +305,7 @@ def test_pythonfmu3_has_the_exit_defect_and_the_guard_covers_it(fmu3_paths, tmp_
     release); the FMI 3.0 FMUs install the guard as the FMI 2.0 ones do, and it finds them."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("repro", ROOT / "benchmarks" / "libcosim_exit" / "repro.py")
+    spec = importlib.util.spec_from_file_location("repro", ROOT / "tools" / "upstream" / "libcosim_exit" / "repro.py")
     repro = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(repro)
     path = fmu3_paths["VgaKinematics"]

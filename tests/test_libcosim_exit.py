@@ -8,7 +8,7 @@ then that corrupts malloc and the process aborts after its work is done
 heap, the stale release is not: valgrind reports an invalid read in every such
 process. The test looks at its cause under gdb (valgrind is too slow for the
 suite; ``repro.py --valgrind K`` does that), in fresh processes run by
-``benchmarks/libcosim_exit/repro.py`` (libcosimpy, an OspSystemStructure of
+``tools/upstream/libcosim_exit/repro.py`` (libcosimpy, an OspSystemStructure of
 VgaActuator, QuarterCar and Skyhook, a time-series observer): without the guard
 the exit-time ``finalizePythonInterpreter`` finds the freed block still in
 ``pyState`` (the check can fail), with ``vga_fmu.fmi.exit_guard.install()`` in the
@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-REPRO = ROOT / "benchmarks" / "libcosim_exit" / "repro.py"
+REPRO = ROOT / "tools" / "upstream" / "libcosim_exit" / "repro.py"
 
 linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the defect and the guard are Linux-only")
 

@@ -20,7 +20,7 @@ work is done ("corrupted double-linked list", SIGABRT, exit 134). valgrind shows
 it in every such process ("Invalid read of size 4 ... finalizePythonInterpreter
 ... inside a block of size 128 free'd ... by __run_exit_handlers").
 docs/vehicle-integration.md, "libcosim: abort at exit", has the evidence;
-``benchmarks/libcosim_exit/repro.py`` reproduces it with two trivial FMUs.
+``tools/upstream/libcosim_exit/repro.py`` reproduces it with two trivial FMUs.
 
 :func:`release` calls each loaded pythonfmu binary's own (exported)
 ``finalizePythonInterpreter`` while ``pyState`` is still alive; the exit-time

@@ -7,8 +7,8 @@ processes, one after the other, and counts how each process ended; with
 ``--valgrind K`` it also runs K of them under valgrind and counts the processes
 with an invalid read or write in pythonfmu's ``finalizePythonInterpreter``.
 
-    python benchmarks/libcosim_exit/repro.py --fmus trivial --runs 50 --valgrind 2
-    python benchmarks/libcosim_exit/repro.py --fmus project --runs 50 --guard host
+    python tools/upstream/libcosim_exit/repro.py --fmus trivial --runs 50 --valgrind 2
+    python tools/upstream/libcosim_exit/repro.py --fmus project --runs 50 --guard host
 
 ``--fmus trivial`` builds two trivial pythonfmu FMUs (a source and a gain, no
 project code) into a temporary folder with ``pythonfmu build``; ``--fmus
@@ -46,7 +46,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 GUARD_FILE = ROOT / "src" / "vga_fmu" / "fmi" / "exit_guard.py"
 
 TRIVIAL = {

@@ -11,7 +11,7 @@ does not exist; ``findClass`` (src/pythonfmu/PySlaveInstance.cpp) then returns a
 Python error set, ``handle_py_exception`` does nothing without one, and ``initialize`` calls
 ``PyObject_Call`` on the null pointer: SIGSEGV (exit -11 here, 139 from a shell).
 
-Run: ``python benchmarks/tmpdir_uri/repro.py`` (needs pythonfmu and fmpy; takes a few seconds).
+Run: ``python tools/upstream/tmpdir_uri/repro.py`` (needs pythonfmu and fmpy; takes a few seconds).
 Prints one line per folder: the name and the exit status of the simulating process.
 """
 
