@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from vga_fmu.fmi.models import FMU_MODULES
 from vga_fmu.parameters import MAX_STEP, PARAMETERS, RANGES, check
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "model.md"
@@ -107,7 +108,7 @@ def test_a_step_with_non_finite_outputs_is_refused_in_that_step():
     assert inst.do_step(h, h)
 
 
-@pytest.mark.parametrize("fmu", ["FullCarController", "Skyhook", "RoadProfile", "VgaForceController"])
+@pytest.mark.parametrize("fmu", list(FMU_MODULES))
 def test_an_absurdly_long_step_is_refused(fmu):
     inst, logs = _direct(fmu)
     assert inst.do_step(0.0, 1e-3)

@@ -1,7 +1,9 @@
-"""The five component FMUs of the actuator, one small module each.
+"""The registry of the FMUs: the five components of the actuator, the whole actuator, and six for
+vehicle integration, one small module each.
 
-Each module has a unique name (pythonfmu loads every FMU's script into one
-shared ``sys.modules``) and holds one thin class over the library.
+Each module has a unique name (pythonfmu loads every FMU's script into one shared ``sys.modules``)
+and holds one thin class over the library. The builds, the contracts, docs/fmus.md and the tests
+that go over every FMU take the names from :data:`FMU_MODULES`.
 """
 
 #: contract name -> module of the FMU script
