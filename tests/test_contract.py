@@ -238,10 +238,8 @@ def test_docs_list_every_check_with_its_bound_and_every_fmus_checks():
         assert part in text.replace("\\|", "|"), part
     rows = {line.split("|")[1].strip(): line.split("|")[-2].strip() for line in text.splitlines()
             if line.startswith("| `") and line.count("|") == 6}
-    for name in ("VgaActuator", "EmActuator", "QuarterCar", "Skyhook", "RoadProfile", "FullCar", "FullCarController"):
-        assert rows[f"`{name}`"] == ", ".join(load(name)["behaviour"]), name
-    for name in ("VgaKinematics", "VgaDrive"):
-        row = next(v for k, v in rows.items() if f"`{name}`" in k)
+    for name in FMU_MODULES:  # a row of its own, or one shared with FMUs of the same checks
+        row = rows.get(f"`{name}`") or next((v for k, v in rows.items() if f"`{name}`" in k.split(", ")), None)
         assert row == ", ".join(load(name)["behaviour"]), name
 
 

@@ -75,12 +75,12 @@ def validated_step() -> float:
 #: (file, text holding the claim, the number it claims (written in the text), what computes it,
 #: tolerance)
 CLAIMS = [
-    ("README.md", "16 ms for a 10 s run", 16, lambda: 1e3 * default_interval(), 1e-9),
-    ("README.md", "151.6 N RMS tracking error on Fig. 11 over 0.1-10 s", 151.6,
+    ("docs/usage.md", "16 ms for a 10 s run", 16, lambda: 1e3 * default_interval(), 1e-9),
+    ("docs/usage.md", "151.6 N RMS tracking error on Fig. 11 over 0.1-10 s", 151.6,
      lambda: tracking_rms(None, 0.1, 10.0), 0.05),
-    ("README.md", "132 N over 0.1-0.2 s", 132, lambda: tracking_rms(None, 0.1, 0.2), 0.5),
-    ("README.md", "instead of 8 N at 1 ms", 8, lambda: tracking_rms(1e-3, 0.1, 10.0), 0.5),
-    ("README.md", "validated for communication steps up to 1 ms", 1, lambda: 1e3 * validated_step(), 1e-12),
+    ("docs/usage.md", "132 N over 0.1-0.2 s", 132, lambda: tracking_rms(None, 0.1, 0.2), 0.5),
+    ("docs/usage.md", "instead of 8 N at 1 ms", 8, lambda: tracking_rms(1e-3, 0.1, 10.0), 0.5),
+    ("docs/usage.md", "validated for communication steps up to 1 ms", 1, lambda: 1e3 * validated_step(), 1e-12),
     ("docs/vehicle-integration.md", "runs at 16 ms", 16, lambda: 1e3 * default_interval(), 1e-9),
     ("docs/vehicle-integration.md", "151.6 N RMS tracking error on Fig. 11 over 0.1-10 s", 151.6,
      lambda: tracking_rms(None, 0.1, 10.0), 0.05),
@@ -109,15 +109,21 @@ def test_doc_claim(path, text, value, compute, tol):
     assert compute() == pytest.approx(value, abs=tol)
 
 
-def test_readme_lists_every_fmu_and_every_shipped_scenario():
-    from vga_fmu.fmi.models import FMU_MODULES
-
+def test_readme_links_the_fmu_catalogue_and_lists_every_shipped_scenario():
     readme = (ROOT / "README.md").read_text()
-    table = readme[readme.index("## The FMUs"):]
-    rows = {m.group(1) for m in re.finditer(r"^\| `(\w+)` \|", table, re.M)}
-    assert rows >= set(FMU_MODULES), set(FMU_MODULES) - rows
+    assert "docs/fmus.md" in readme[readme.index("## The FMUs"):].split("\n## ", 1)[0]  # generated: test_catalogue
     for sc in sorted((ROOT / "scenarios").glob("*.yaml")):
         assert sc.name in readme, f"README does not list {sc.name}"
+
+
+def test_readme_is_a_front_page_whose_links_exist():
+    readme = (ROOT / "README.md").read_text()
+    assert len(readme.splitlines()) <= 150
+    links = re.findall(r"\]\(([^)#]+)\)", readme)
+    assert {"docs/fmus.md", "docs/usage.md", "docs/security.md", "CONTRIBUTING.md"} <= set(links)
+    for link in links:
+        assert (ROOT / link).exists(), link
+    assert (ROOT / "LICENSE").is_file() and "MIT" in (ROOT / "LICENSE").read_text()
 
 
 def test_docs_do_not_open_with_an_issue_number():

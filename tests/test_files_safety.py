@@ -357,5 +357,7 @@ def test_the_trust_model_is_documented():
         text = doc.read_text()
         assert "## Security" in text, doc
     readme = (ROOT / "README.md").read_text().split("## Security", 1)[1]
+    assert "code" in readme and "docs/security.md" in readme
+    security = (ROOT / "docs" / "security.md").read_text()
     for needle in ("code", "validate", "safe", "divide_by", "--allow-import"):
-        assert needle in readme, needle
+        assert needle in security, needle

@@ -1,4 +1,4 @@
-"""Every command block of the README, run as a new user would (a fresh working folder that holds the
+"""Every command block of the README and of docs/usage.md (its detail), run as a new user would (a fresh working folder that holds the
 project's scenarios/, sweeps/ and fmus/), each command as the README writes it.
 
 Fast variants, where a command is long, append options to the README's own command (listed in
@@ -41,9 +41,16 @@ TEST_ALL = "vga-fmu test scenarios/ --junit report.xml"
 FAST_SCENARIOS = ("fig11_force_tracking.yaml", "force_step.yaml", "alpha_disturbance.yaml")
 
 
+#: the pages whose command blocks are run: the front page and its detail
+PAGES = ("README.md", "docs/usage.md")
+
+
 def readme_blocks(lang: str) -> list[str]:
-    text = (ROOT / "README.md").read_text()
-    return [m.group(1) for m in re.finditer(rf"^```{lang}\n(.*?)^```", text, re.M | re.S)]
+    out = []
+    for page in PAGES:
+        text = (ROOT / page).read_text()
+        out += [m.group(1) for m in re.finditer(rf"^```{lang}\n(.*?)^```", text, re.M | re.S)]
+    return out
 
 
 def readme_commands() -> list[str]:
@@ -52,7 +59,7 @@ def readme_commands() -> list[str]:
         for line in block.splitlines():
             line = re.sub(r"\s+#\s.*$", "", line).strip()
             for part in (p.strip() for p in line.split("&&")):
-                if part:
+                if part and part not in out:  # a command on both pages runs once
                     out.append(part)
     return out
 
