@@ -171,7 +171,8 @@ def test_stale_or_foreign_compiled_modules_are_not_used(compiled_build, tmp_path
     drive.write_text(drive.read_text().replace("\n# edited\n", ""))
     assert compiled._why_not(str(pkg)) is None
     info = json.loads((pkg / compiled.MANIFEST).read_text())
-    (pkg / compiled.MANIFEST).write_text(json.dumps(dict(info, abi=".cpython-399-other.so")))
+    (pkg / compiled.MANIFEST).write_text(json.dumps(dict(info, abi=".cpython-399-other.so",
+                                                         abis={".cpython-399-other.so": info["cython"]})))
     assert "compiled for .cpython-399-other.so" in compiled._why_not(str(pkg))
 
 

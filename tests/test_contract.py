@@ -234,7 +234,7 @@ def test_docs_list_every_check_with_its_bound_and_every_fmus_checks():
     text = (ROOT / "docs" / "contract.md").read_text()
     for c in CHECKS.values():
         assert f"`behaviour.{c.name}" in text, c.name
-    for part in CHECKS["static_hold"].bound, CHECKS["step_warning"].bound, "<= 10 x", "<= 2 N RMS", "<= 10 N RMS":
+    for part in CHECKS["static_hold"].bound, CHECKS["step_warning"].bound, "<= 3 x", "<= 2 N RMS", "<= 10 N RMS":
         assert part in text.replace("\\|", "|"), part
     rows = {line.split("|")[1].strip(): line.split("|")[-2].strip() for line in text.splitlines()
             if line.startswith("| `") and line.count("|") == 6}

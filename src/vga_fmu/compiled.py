@@ -6,7 +6,8 @@ Cython in pure-Python mode (:mod:`vga_fmu.fmi.cython_build`; docs/model.md,
 "Compiled per-step code"). The compiled extension modules sit next to the
 sources, in the package folder (``vga-fmu build`` puts them there) and in each
 FMU's bundle, together with ``_compiled.json``: the hash of the ``.py`` and
-``.pxd`` each was compiled from, and the Python ABI it was built for.
+``.pxd`` each was compiled from, and the Python ABIs it was built for (one
+extension file per module and CPython version: each interpreter picks its own).
 
 At import (``vga_fmu/__init__.py`` calls :func:`activate`) the compiled modules
 are used only when they belong to the sources beside them (same hashes) and
@@ -39,6 +40,9 @@ import sys
 MODULES = ("kinematics", "control", "drive", "coupling", "converter", "actuator")
 #: the manifest the build writes beside the extension modules
 MANIFEST = "_compiled.json"
+#: the manifest key that says the modules were compiled with their ``.pxd`` C types (a module compiled
+#: from its ``.py`` alone runs as untyped Python objects, ~20x slower than typed: never reported "compiled")
+TYPED = "typed"
 #: set to 1 to run the pure-Python sources whatever is compiled
 ENV_PURE = "VGA_FMU_PURE_PYTHON"
 #: the name the modules were compiled under
@@ -57,6 +61,12 @@ def source_hash(folder: str, module: str) -> str:
             with open(path, "rb") as f:
                 h.update(f.read())
     return h.hexdigest()
+
+
+def abis(info: dict) -> dict:
+    """ABI suffix -> Cython version of the extension modules a manifest ``info`` lists: ``abis`` (a build
+    for several CPython versions), else its one ``abi``."""
+    return dict(info.get("abis") or {info.get("abi"): info.get("cython")})
 
 
 def abi_tag() -> str:
@@ -111,8 +121,10 @@ def _why_not(folder: str) -> str | None:
             info = json.load(f)
     except (OSError, ValueError) as e:
         return f"unreadable {MANIFEST}: {e}"
-    if info.get("abi") != abi_tag():
-        return f"compiled for {info.get('abi')}, this interpreter loads {abi_tag()}"
+    if abi_tag() not in abis(info):
+        return f"compiled for {', '.join(abis(info))}, this interpreter loads {abi_tag()}"
+    if info.get(TYPED) is not True:
+        return "compiled without the .pxd C types (an untyped build, ~20x slower): rebuild (vga-fmu build --force)"
     for m in MODULES:
         if _extension(folder, m) is None:
             return f"no extension module for {m}"
@@ -184,7 +196,9 @@ def fmu_status(path) -> str:
             return "pure Python (the FMU was built without compiled modules)"
     if os.environ.get(ENV_PURE, "") not in ("", "0"):
         return f"pure Python here ({ENV_PURE} is set; compiled for {info.get('abi')})"
-    if info.get("abi") != abi_tag():
-        return (f"pure Python here (compiled for {info.get('abi')}; this interpreter loads {abi_tag()}: "
+    if info.get(TYPED) is not True:
+        return "pure Python (the bundled modules were compiled without their .pxd C types: rebuild the FMU)"
+    if abi_tag() not in abis(info):
+        return (f"pure Python here (compiled for {', '.join(abis(info))}; this interpreter loads {abi_tag()}: "
                 "the bundled sources run)")
-    return f"compiled (Cython {info.get('cython')}, {info.get('abi')})"
+    return f"compiled (Cython {abis(info)[abi_tag()]}, {abi_tag()})"

@@ -262,12 +262,24 @@ def export_ssp(scenario, out, *, overrides: dict | None = None, fmu_dir=None, bu
     out = Path(out)
     paths = locate_fmus(sc, fmu_dir, build=build, progress=progress)
     fmu_dir = Path(fmu_dir) if fmu_dir is not None else Path.cwd() / "fmus"
-    road_path = fmu_dir / f"{ROAD_FMU}.fmu"
-    if roads:
-        if build and is_stale(road_path, ROAD_FMU):
-            build_all(fmu_dir, [ROAD_FMU], progress=progress or (lambda _m: None))
+    # a road's RoadProfile is an FMI 3.0 build when every component it feeds runs as FMI 3.0 (fmi: 3)
+    road_fmi = {name: 3 if all(getattr(sc.components[c], "fmi", 2) == 3 for c, _v in feeds) else 2
+                for name, (_params, feeds) in roads.items()}
+    road_paths = {}
+    for version in sorted(set(road_fmi.values())):
+        if version == 3:
+            from .fmi.build3 import build_all as build_all3, default_out, is_stale as is_stale3
+
+            road_path = default_out(fmu_dir) / f"{ROAD_FMU}.fmu"
+            if build and is_stale3(road_path):
+                build_all3(road_path.parent, [ROAD_FMU], progress=progress or (lambda _m: None))
+        else:
+            road_path = fmu_dir / f"{ROAD_FMU}.fmu"
+            if build and is_stale(road_path, ROAD_FMU):
+                build_all(fmu_dir, [ROAD_FMU], progress=progress or (lambda _m: None))
         if not road_path.is_file():
             raise FileNotFoundError(f"no FMU file at {road_path}")
+        road_paths[version] = road_path
     road_iface = contract_interface(ROAD_FMU) if roads else None
 
     # components: (name, interface, fmu file, parameter values, step multiple)
@@ -277,7 +289,7 @@ def export_ssp(scenario, out, *, overrides: dict | None = None, fmu_dir=None, bu
         values.update({v: start_values[(c.name, v)] for (cn, v) in start_values if cn == c.name})
         comps.append((c.name, c.interface, Path(paths[c.name]), values, c.step_multiple))
     for name, (params, _feeds) in roads.items():
-        comps.append((name, road_iface, road_path, dict(params), 1))
+        comps.append((name, road_iface, road_paths[road_fmi[name]], dict(params), 1))
     # one resource per distinct FMU file
     res_names: dict = {}
     used = set()

@@ -394,44 +394,149 @@ def two_instances(fmu, contract):
                     f"instance a beside instance b: {first}" if first else "")]
 
 
-#: per-step cost of the FMU (set the inputs, step) at most this many times that of the package's own
-#: library step with the same inputs, measured in the same process
-STEP_COST_RATIO = 10.0
+#: per-step cost of the FMU (set the inputs, step, get the outputs) at most this many times that of a
+#: trivial pythonfmu FMU of the same shape (same numbers of inputs and outputs, y = 2 u), both stepped
+#: interleaved in the same process
+STEP_COST_RATIO = 3.0
+
+#: the trivial FMU (FMI 2.0 with pythonfmu, 3.0 with pythonfmu3): what any Python FMU of that shape costs
+_TRIVIAL = {2: """
+from pythonfmu import Fmi2Causality as C, Fmi2Slave, Real
 
 
-@check("step_cost", f"<= {STEP_COST_RATIO:g} x the in-process library step (same inputs, same process)",
-       "this package's build measures about 4 x (the FMI calls of a Python FMU and the state it keeps to "
-       "refuse a bad step cost some 12 us on top of the library's 5 us); a build whose step is several "
-       "times slower (lost its compiled modules, or a regression) fails")
+class {cls}(Fmi2Slave):
+    \"\"\"{n_in} inputs, {n_out} outputs, y_j = 2 u_(j mod {n_in}): the per-step floor of a Python FMU.\"\"\"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        for i in range({n_in}):
+            setattr(self, f"u{{i}}", 0.0)
+            self.register_variable(Real(f"u{{i}}", causality=C.input))
+        for j in range({n_out}):
+            setattr(self, f"y{{j}}", 0.0)
+            self.register_variable(Real(f"y{{j}}", causality=C.output))
+
+    def do_step(self, t, h):
+        for j in range({n_out}):
+            setattr(self, f"y{{j}}", 2.0 * getattr(self, f"u{{j % {n_in}}}"))
+        return True
+""", 3: """
+from pythonfmu3 import Fmi3Causality as C, Fmi3Slave, Fmi3Variability as V, Float64 as Real
+
+
+class {cls}(Fmi3Slave):
+    \"\"\"{n_in} inputs, {n_out} outputs, y_j = 2 u_(j mod {n_in}): the per-step floor of a Python FMU.\"\"\"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.time = 0.0
+        self.register_variable(Real("time", causality=C.independent, variability=V.continuous))
+        for i in range({n_in}):
+            setattr(self, f"u{{i}}", 0.0)
+            self.register_variable(Real(f"u{{i}}", causality=C.input, variability=V.continuous, start=0.0))
+        for j in range({n_out}):
+            setattr(self, f"y{{j}}", 0.0)
+            self.register_variable(Real(f"y{{j}}", causality=C.output, variability=V.continuous))
+
+    def do_step(self, t, h):
+        for j in range({n_out}):
+            setattr(self, f"y{{j}}", 2.0 * getattr(self, f"u{{j % {n_in}}}"))
+        return True
+"""}
+_trivial_fmus: dict = {}  # (fmi, n_in, n_out) -> FmuFile, built once per process
+
+
+def trivial_fmu(fmi: int, n_in: int, n_out: int):
+    """The trivial pythonfmu FMU of this shape (opened for driving as the checks drive any FMU)."""
+    key = (fmi, n_in, n_out)
+    if key not in _trivial_fmus:
+        import atexit
+        import shutil
+        import tempfile
+        from pathlib import Path
+
+        from .host import FmuFile
+
+        builder = "pythonfmu" if fmi == 2 else "pythonfmu3"
+        from ..fmi.build import _installed_builder  # never an FMU's bundled copy of pythonfmu
+
+        tmp = Path(tempfile.mkdtemp(prefix="vgafmu_trivial_"))
+        atexit.register(shutil.rmtree, tmp, True)
+        cls = f"Trivial{fmi}x{n_in}x{n_out}"  # a module name of its own (one interpreter, one sys.modules)
+        script = tmp / f"_vga_fmu_{cls.lower()}.py"
+        script.write_text(_TRIVIAL[fmi].format(cls=cls, n_in=max(1, n_in), n_out=n_out))
+        path = _installed_builder(builder).build_FMU(script, dest=tmp)
+        _trivial_fmus[key] = FmuFile(path)
+    return _trivial_fmus[key]
+
+
+def _raw_steps(inst, ins, outs):
+    """``run(values, k0, n, h) -> wall seconds`` of ``n`` steps of ``inst`` from step ``k0``, each one
+    set of all inputs, one do-step and one get of all outputs with the FMU's raw FMI functions on
+    arrays built once: what a C host (and the master's fmu backend) pays per step, nothing of fmpy's
+    list conversions (which would hide the FMU's own cost)."""
+    import ctypes
+
+    vin = (ctypes.c_uint32 * max(1, len(ins)))(*[inst.vr[n] for n in ins])
+    vout = (ctypes.c_uint32 * max(1, len(outs)))(*[inst.vr[n] for n in outs])
+    uin, yout = (ctypes.c_double * max(1, len(ins)))(), (ctypes.c_double * max(1, len(outs)))()
+    ni, no = len(ins), len(outs)
+    if inst.fmu_info.fmi == 3:
+        f = inst.fmu._fmu
+        c, set_, get_, step_ = f.component, f.fmi3SetFloat64, f.fmi3GetFloat64, f.fmi3DoStep
+        flags = [ctypes.c_bool() for _ in range(3)]
+        last = ctypes.c_double()
+        refs = [ctypes.byref(x) for x in flags] + [ctypes.byref(last)]
+
+        def one(t, h):
+            set_(c, vin, ni, uin, ni)
+            step_(c, t, h, True, *refs)
+            get_(c, vout, no, yout, no)
+    else:
+        f = inst.fmu
+        c, set_, get_, step_ = f.component, f.fmi2SetReal, f.fmi2GetReal, f.fmi2DoStep
+
+        def one(t, h):
+            set_(c, vin, ni, uin)
+            step_(c, t, h, 1)
+            get_(c, vout, no, yout)
+
+    def run(values, k0, n, h):
+        t0 = time.perf_counter()
+        for k in range(k0, k0 + n):
+            for i, v in enumerate(values[k][:ni]):
+                uin[i] = v
+            one(k * h, h)
+        return time.perf_counter() - t0
+    return run
+
+
+@check("step_cost", f"<= {STEP_COST_RATIO:g} x a trivial pythonfmu FMU of the same shape (same process)",
+       "the per-variable FMI calls every Python FMU makes dominate: this package's compiled build measures "
+       "about 1.1-1.3 x (VgaActuator: 2 inputs, 19 outputs), its pure-Python path about 5 x, a do_step 10 x "
+       "slower about 8 x; a build whose step is several times slower (lost its compiled modules or their "
+       "C types, or a regression) fails")
 def step_cost(fmu, contract):
-    from ..actuator import Actuator
-    from ..coupling import Coupled
-
     h = step_of(contract)
-    ins = _names(contract, "input")
+    ins, outs = _names(contract, "input"), _names(contract, "output")
     signal = drive_signal(fmu, contract)
-    block, blocks = 10, 40
+    block, blocks = 10, 60
     values = [signal(k * h) for k in range(block * blocks)]
-    model = Coupled(Actuator(), 2)
-    t_fmu = t_lib = math.inf
-    with Instance(fmu) as inst:
+    trivial = trivial_fmu(fmu.fmi, len(ins), len(outs))
+    t_ins, t_outs = [f"u{i}" for i in range(len(ins))], [f"y{j}" for j in range(len(outs))]
+    t_fmu = t_triv = math.inf
+    with Instance(fmu) as inst, Instance(trivial, name="trivial") as triv:
+        run_fmu, run_triv = _raw_steps(inst, ins, outs), _raw_steps(triv, t_ins, t_outs)
         # small blocks, interleaved, the fastest of each: what the step costs, not what the machine's
         # other processes took from it
         for k0 in range(0, block * blocks, block):
-            t0 = time.perf_counter()
-            for k in range(k0, k0 + block):
-                inst.set_inputs(ins, values[k])
-                inst.step(k * h, h)
-            t_fmu = min(t_fmu, (time.perf_counter() - t0) / block)
-            t0 = time.perf_counter()
-            for k in range(k0, k0 + block):
-                model.step(tuple(values[k][:2]), h)
-            t_lib = min(t_lib, (time.perf_counter() - t0) / block)
-    ratio = t_fmu / t_lib
+            t_fmu = min(t_fmu, run_fmu(values, k0, block, h) / block)
+            t_triv = min(t_triv, run_triv(values, k0, block, h) / block)
+    ratio = t_fmu / t_triv
     ok = ratio <= STEP_COST_RATIO
-    return [_result("step_cost", ok, f"{ratio:.3g} x ({t_fmu * 1e6:.0f} us / {t_lib * 1e6:.1f} us a step)",
+    return [_result("step_cost", ok, f"{ratio:.3g} x ({t_fmu * 1e6:.0f} us / {t_triv * 1e6:.1f} us a step)",
                     "" if ok else f"a step of {h:g} s costs {t_fmu * 1e6:.0f} us, {ratio:.3g} times the "
-                                  f"library's {t_lib * 1e6:.1f} us")]
+                                  f"{t_triv * 1e6:.1f} us of a trivial Python FMU of the same shape")]
 
 
 def run_checks(fmu, contract, names=None) -> list[CheckResult]:

@@ -210,21 +210,24 @@ def bundle() -> list[Path]:
     return sorted(files)
 
 
-def is_stale(fmu: Path, name: str | None = None, compiled=None) -> bool:
+def is_stale(fmu: Path, name: str | None = None, compiled=None, staged=None) -> bool:
     """True if ``fmu`` is missing, older than any file it bundles or than the build itself, or bundles
-    sources that differ from the package's (:func:`bundle_differs`: an edit that kept an old mtime)."""
+    sources that differ from the package's (:func:`bundle_differs`: an edit that kept an old mtime;
+    ``staged``: the files a build changes in its staged copy, as for :func:`bundle_differs`)."""
     if not fmu.exists():
         return True
     inputs = bundle() + [Path(__file__), Path(__file__).with_name("modeldesc.py"),
                          Path(__file__).with_name("fmudoc.py")] + list(compiled or ())
     inputs += sorted((PACKAGE_DIR / "contract" / "data").glob("*.json"))  # the contract it claims
-    return fmu.stat().st_mtime < max(p.stat().st_mtime for p in inputs) or bundle_differs(fmu)
+    return fmu.stat().st_mtime < max(p.stat().st_mtime for p in inputs) or bundle_differs(fmu, staged)
 
 
-def bundle_differs(fmu: Path) -> bool:
+def bundle_differs(fmu: Path, staged=None) -> bool:
     """True if the FMU's bundled package sources are not byte for byte the package's :func:`bundle`.
 
     Staleness by content: ``cp -p``, ``tar x`` and ``rsync -t`` keep an edited file's old mtime.
+    ``staged``: a function ``(path relative to the package, bytes) -> bytes`` giving what a build
+    bundles for a source file (the FMI 3.0 build's ``fmi/target.py``); default the file as it is.
     """
     import zipfile
 
@@ -234,7 +237,8 @@ def bundle_differs(fmu: Path) -> bool:
             bundled = {n for n in z.namelist() if n.startswith("resources/vga_fmu/") and n.endswith((".py", ".pxd"))}
             for f in files:
                 member = "resources/vga_fmu/" + f.relative_to(PACKAGE_DIR).as_posix()
-                if member not in bundled or z.read(member) != f.read_bytes():
+                data = f.read_bytes() if staged is None else staged(f.relative_to(PACKAGE_DIR), f.read_bytes())
+                if member not in bundled or z.read(member) != data:
                     return True
     except (zipfile.BadZipFile, OSError, KeyError):
         return True

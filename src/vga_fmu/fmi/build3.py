@@ -88,6 +88,14 @@ def default_out(fmi2_out: str | Path = _build.DEFAULT_OUT) -> Path:
     return Path(fmi2_out) / SUBDIR
 
 
+def staged_bytes(rel: Path, data: bytes) -> bytes:
+    """What this build bundles for the package file ``rel`` (relative to the package) of content ``data``:
+    :data:`TARGET_FILE` with ``FMI_VERSION = 3`` (:func:`stage_target`), every other file as it is."""
+    if Path(rel) == TARGET_FILE:
+        return data.replace(TARGET_LINE.encode(), TARGET_LINE3.encode(), 1)
+    return data
+
+
 def stage_target(staged_pkg: Path) -> None:
     """Set ``FMI_VERSION = 3`` in the staged copy of ``vga_fmu/fmi/target.py`` (and nowhere else)."""
     path = Path(staged_pkg) / TARGET_FILE
@@ -122,7 +130,7 @@ def _check_built(fmu: Path, name: str) -> None:
 
 def is_stale(fmu: Path, compiled=None) -> bool:
     """True if ``fmu`` is missing or older than what it bundles, the FMI 2.0 build or this build."""
-    if _build.is_stale(fmu, compiled=compiled):
+    if _build.is_stale(fmu, compiled=compiled, staged=staged_bytes):
         return True
     here = Path(__file__)
     return fmu.stat().st_mtime < max(p.stat().st_mtime for p in (here, here.with_name("modeldesc3.py")))

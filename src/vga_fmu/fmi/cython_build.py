@@ -6,7 +6,8 @@ C types) for the running interpreter, caches the result by the sources' hash,
 and copies the extension modules with their manifest (``_compiled.json``) into a
 package folder: the development package (so that the in-process library runs
 compiled) and each FMU's bundle. Without Cython or a working C compiler, or with
-``VGA_FMU_PURE_PYTHON=1``, it compiles nothing and says why: the package and
+``VGA_FMU_PURE_PYTHON=1``, or when a ``.pxd`` is missing (an install that
+left them out: compiled without its types a module is ~20x slower), it compiles nothing and says why: the package and
 the FMUs then run their pure-Python sources, which give the same results
 (docs/model.md, "Compiled per-step code").
 
@@ -26,7 +27,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..compiled import ENV_PURE, MANIFEST, MODULES, abi_tag, source_hash
+from ..compiled import ENV_PURE, MANIFEST, MODULES, TYPED, abi_tag, source_hash
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # .../vga_fmu
 
@@ -59,10 +60,7 @@ def _cython_version() -> str | None:
 
 def cache_key() -> str:
     """Hash of the sources, the interpreter's ABI, the Cython version and the compile settings."""
-    h = hashlib.sha1(f"{abi_tag()}|{_cython_version()}|{sys.version}|{_COMPILE}".encode())
-    for m in MODULES:
-        h.update(source_hash(str(PACKAGE_DIR), m).encode())
-    return h.hexdigest()[:16]
+    return _key(abi_tag(), _cython_version(), sys.version)
 
 
 def _cache_root() -> Path:
@@ -86,74 +84,226 @@ def _cause(output: str) -> str:
     return "see the compiler's last lines"
 
 
-def compiled_files(progress=print) -> tuple[list[Path], str]:
-    """The extension modules and manifest for the current sources (compiled if not cached).
+#: the CPython versions an FMU carries compiled modules for, where the build machine can compile for them
+PYTHON_VERSIONS = ("3.10", "3.11", "3.12", "3.13")
+#: interpreters (os.pathsep-separated) to compile for besides the running one; default: the build venvs
+#: that :func:`prepare` made (an empty value: the running interpreter only)
+ENV_PYTHONS = "VGA_FMU_PYTHONS"
 
-    Returns ``(files, note)``: ``files`` is empty when nothing could be compiled,
-    and ``note`` says what was done or why not.
-    """
-    if os.environ.get(ENV_PURE, "") not in ("", "0"):
-        return [], f"per-step code: pure Python ({ENV_PURE} is set)"
-    version = _cython_version()
-    if version is None:
-        return [], "per-step code: pure Python (Cython is not installed: pip install cython)"
-    cache = _cache_root() / cache_key()
-    manifest = cache / MANIFEST
-    if manifest.is_file():
-        return sorted(cache.iterdir()), f"per-step code: compiled (Cython {version}, cached)"
-    import importlib.util
+#: what an interpreter tells about itself: its extension suffix, version, Cython version (or none)
+_PROBE = r"""
+import importlib.machinery, importlib.util, json, sys
+try:
+    import Cython
+    cy = Cython.__version__
+except ImportError:
+    cy = None
+print(json.dumps({"abi": importlib.machinery.EXTENSION_SUFFIXES[0], "version": sys.version, "cython": cy,
+                  "setuptools": importlib.util.find_spec("setuptools") is not None,
+                  "short": "%d.%d" % sys.version_info[:2]}))
+"""
 
-    if importlib.util.find_spec("setuptools") is None:  # venvs of Python 3.12+ carry none
-        return [], ("per-step code: pure Python (setuptools is not installed, and the Cython compile needs "
-                    "it: pip install setuptools)")
-    progress(f"compiling the per-step modules with Cython {version} ({', '.join(MODULES)}) ...")
+
+def _venv_root() -> Path:
+    """Where :func:`prepare` puts one build venv per Python version (``<root>/3.X``)."""
+    return _cache_root().parent / "cython-pythons"
+
+
+def base_interpreters() -> dict[str, str]:
+    """Version ``3.X`` -> a CPython of that version on this machine (pyenv's versions, ``python3.X`` on PATH)."""
+    found = {}
+    pyenv = Path(os.environ.get("PYENV_ROOT", Path.home() / ".pyenv")) / "versions"
+    for v in PYTHON_VERSIONS:
+        cands = sorted(pyenv.glob(f"{v}.*/bin/python{v}"), reverse=True) if pyenv.is_dir() else []
+        exe = shutil.which(f"python{v}")
+        for c in [str(c) for c in cands] + ([exe] if exe else []):
+            if os.access(c, os.X_OK):
+                found[v] = c
+                break
+    return found
+
+
+def prepare(versions=None, progress=print) -> dict[str, str]:
+    """Make a build venv with Cython and setuptools for each CPython 3.10-3.13 of the machine other than
+    the running one (``python -m vga_fmu.fmi.cython_build --prepare``; .ci/run does it). Returns version ->
+    what happened."""
+    here = "%d.%d" % sys.version_info[:2]
+    done = {}
+    for v, base in base_interpreters().items():
+        if v == here or (versions and v not in versions):
+            continue
+        venv = _venv_root() / v
+        py = venv / "bin" / "python"
+        try:
+            if not py.is_file():
+                subprocess.run([base, "-m", "venv", str(venv)], check=True, capture_output=True, timeout=300)
+            subprocess.run([str(py), "-m", "pip", "install", "-q", "cython>=3.0", "setuptools>=61"], check=True,
+                           capture_output=True, text=True, timeout=900)
+            done[v] = f"ready: {py}"
+        except (OSError, subprocess.SubprocessError) as e:
+            done[v] = f"failed: {getattr(e, 'stderr', None) or e}".strip()[-400:]
+        progress(f"Cython build venv for Python {v}: {done[v]}")
+    return done
+
+
+def _other_pythons() -> list[str]:
+    env = os.environ.get(ENV_PYTHONS)
+    if env is not None:
+        return [p for p in env.split(os.pathsep) if p]
+    root = _venv_root()
+    return [str(root / v / "bin" / "python") for v in PYTHON_VERSIONS if (root / v / "bin" / "python").is_file()]
+
+
+def _probe(python: str) -> dict | None:
+    try:
+        out = subprocess.run([python, "-c", _PROBE], capture_output=True, text=True, timeout=60)
+        return json.loads(out.stdout.strip().splitlines()[-1]) if out.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError, ValueError, IndexError):
+        return None
+
+
+def _short(abi: str) -> str:
+    """``.cpython-311-x86_64-linux-gnu.so`` -> ``CPython 3.11``."""
+    tag = abi.strip(".").split("-")
+    return f"CPython {tag[1][0]}.{tag[1][1:]}" if len(tag) > 1 and tag[0] == "cpython" and tag[1].isdigit() else abi
+
+
+def _key(abi: str, cython: str | None, version: str) -> str:
+    h = hashlib.sha1(f"{abi}|{cython}|{version}|{_COMPILE}|{TYPED}".encode())
+    for m in MODULES:
+        h.update(source_hash(str(PACKAGE_DIR), m).encode())
+    return h.hexdigest()[:16]
+
+
+def _compile_one(python: str, abi: str, cython: str, key: str, progress) -> tuple[Path | None, str]:
+    """The cache folder of the modules compiled by interpreter ``python`` (ABI ``abi``), compiling them
+    if not cached; ``(None, why not)`` if the compile failed."""
+    cache = _cache_root() / key
+    if (cache / MANIFEST).is_file():
+        return cache, "cached"
+    progress(f"compiling the per-step modules with Cython {cython} for {abi.strip('.')} ({', '.join(MODULES)}) ...")
     with tempfile.TemporaryDirectory(prefix="vgafmu_cython_") as tmp:
         pkg = Path(tmp) / "vga_fmu"
         pkg.mkdir()
         (pkg / "__init__.py").write_text("")
         for m in MODULES:
             for ext in (".py", ".pxd"):
-                if (PACKAGE_DIR / (m + ext)).is_file():
-                    shutil.copy2(PACKAGE_DIR / (m + ext), pkg / (m + ext))
+                shutil.copy2(PACKAGE_DIR / (m + ext), pkg / (m + ext))
         try:
-            out = subprocess.run([sys.executable, "-c", _COMPILE, tmp, ",".join(MODULES)],
-                                 capture_output=True, text=True, timeout=600)
+            out = subprocess.run([python, "-c", _COMPILE, tmp, ",".join(MODULES)],
+                                 capture_output=True, text=True, timeout=900)
         except (OSError, subprocess.TimeoutExpired) as e:
-            return [], f"per-step code: pure Python (the compiler did not run: {e})"
-        built = {m: next(iter(pkg.glob(f"{m}.*{abi_tag().rsplit('.', 1)[-1]}")), None) for m in MODULES}
-        if out.returncode != 0 or not all(built.values()):
+            return None, f"the compiler did not run: {e})"
+        built = {m: pkg / (m + abi) for m in MODULES}
+        if out.returncode != 0 or not all(f.is_file() for f in built.values()):
             text = (out.stderr or out.stdout).strip()
             tail = "\n    ".join(text.splitlines()[-6:])
-            return [], f"per-step code: pure Python (compiling failed: {_cause(text)}):\n    {tail}"
-        cache.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".tmp-", dir=cache.parent))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(staging, 0o777 & ~umask)  # mkdtemp's 0700 would ignore the umask
-        for m, so in built.items():
-            shutil.copy2(so, staging / so.name)
-        info = {"abi": abi_tag(), "cython": version,
+            return None, f"compiling failed: {_cause(text)}):\n    {tail}"
+        info = {"abi": abi, "cython": cython, TYPED: True,
                 "sources": {m: source_hash(str(pkg), m) for m in MODULES}}
-        (staging / MANIFEST).write_text(json.dumps(info, indent=1) + "\n")
-        try:
-            os.replace(staging, cache)  # whole or not at all (a concurrent build may win)
-        except OSError:
-            shutil.rmtree(staging, ignore_errors=True)
-    return sorted(cache.iterdir()), f"per-step code: compiled (Cython {version}, {abi_tag()})"
+        _store(cache, list(built.values()), info)
+    return cache, "compiled"
+
+
+def _store(cache: Path, files, info: dict) -> None:
+    """Put ``files`` and the manifest ``info`` into the cache folder ``cache``, whole or not at all."""
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=".tmp-", dir=cache.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(staging, 0o777 & ~umask)  # mkdtemp's 0700 would ignore the umask
+    for f in files:
+        shutil.copy2(f, staging / Path(f).name)
+    (staging / MANIFEST).write_text(json.dumps(info, indent=1) + "\n")
+    try:
+        os.replace(staging, cache)  # whole or not at all (a concurrent build may win)
+    except OSError:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def compiled_files(progress=print) -> tuple[list[Path], str]:
+    """The extension modules and manifest for the current sources (compiled if not cached).
+
+    The modules are compiled for the running interpreter and for every other CPython that has a
+    build venv (:func:`prepare`; or those in ``VGA_FMU_PYTHONS``): an FMU then carries one extension
+    file per ABI, and the manifest lists them (``abis``); at import each interpreter picks its own
+    (:mod:`vga_fmu.compiled`). Returns ``(files, note)``: ``files`` is empty when nothing could be
+    compiled for the running interpreter, and ``note`` says what was done or why not.
+    """
+    if os.environ.get(ENV_PURE, "") not in ("", "0"):
+        return [], f"per-step code: pure Python ({ENV_PURE} is set)"
+    version = _cython_version()
+    if version is None:
+        return [], "per-step code: pure Python (Cython is not installed: pip install cython)"
+    missing = [m + ".pxd" for m in MODULES if not (PACKAGE_DIR / (m + ".pxd")).is_file()]
+    if missing:  # compiled without them, the modules would be untyped Python objects: ~20x slower
+        return [], (f"per-step code: pure Python (the C type declarations {', '.join(missing)} are missing "
+                    f"from {PACKAGE_DIR}: an incomplete install; reinstall vga-fmu)")
+    import importlib.util
+
+    key = cache_key()
+    if not (_cache_root() / key / MANIFEST).is_file() and importlib.util.find_spec("setuptools") is None:
+        return [], ("per-step code: pure Python (setuptools is not installed, and the Cython compile needs "
+                    "it: pip install setuptools)")
+    own, how = _compile_one(sys.executable, abi_tag(), version, key, progress)
+    if own is None:
+        return [], f"per-step code: pure Python ({how}"
+    folders, others, skipped = {abi_tag(): own}, {abi_tag(): version}, []
+    for python in _other_pythons():
+        info = _probe(python)
+        if info is None or not info["cython"] or not info["setuptools"]:
+            skipped.append(f"{python}: {'does not run' if info is None else 'no Cython or setuptools'}")
+            continue
+        if info["abi"] in folders:
+            continue
+        folder, why = _compile_one(python, info["abi"], info["cython"],
+                                   _key(info["abi"], info["cython"], info["version"]), progress)
+        if folder is None:
+            skipped.append(f"Python {info['short']} ({why}")
+            continue
+        folders[info["abi"]], others[info["abi"]] = folder, info["cython"]
+    abis = ", ".join(_short(a) for a in folders)
+    note = f"per-step code: compiled (Cython {version}, {abis}{', cached' if how == 'cached' else ''})"
+    if skipped:
+        note += "; not for " + "; ".join(skipped)
+    if len(folders) == 1:
+        return sorted(own.iterdir()), note
+    combined = _cache_root() / ("multi-" + hashlib.sha1("|".join(f.name for f in folders.values()).encode())
+                                .hexdigest()[:16])
+    if not (combined / MANIFEST).is_file():
+        info = json.loads((own / MANIFEST).read_text())
+        info["abis"] = others
+        _store(combined, [f for d in folders.values() for f in sorted(d.iterdir()) if f.name != MANIFEST], info)
+    return sorted(combined.iterdir()), note
 
 
 def install(files, dest: Path) -> None:
-    """Copy the extension modules and manifest into the package folder ``dest``
-    (removing extension modules of earlier builds for this ABI)."""
+    """Copy the extension modules and manifest into the package folder ``dest`` (each replaces the
+    file of its name; the manifest says which ABIs belong to the sources)."""
     dest = Path(dest)
     mine = [f for f in files if f.name == MANIFEST]
     if mine and (dest / MANIFEST).is_file() and (dest / MANIFEST).read_bytes() == mine[0].read_bytes() \
             and all((dest / f.name).is_file() for f in files):
         return  # already there (a running process may have them loaded: leave them)
-    for m in MODULES:
-        for old in dest.glob(f"{m}{abi_tag()}"):
-            old.unlink()
     for f in files:
         tmp = dest / f".{f.name}.tmp"
         shutil.copy2(f, tmp)
         os.replace(tmp, dest / f.name)
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description="Compile the per-step modules (for every CPython of the machine)")
+    ap.add_argument("--prepare", action="store_true",
+                    help="first make a build venv with Cython for each other CPython 3.10-3.13 found")
+    args = ap.parse_args(argv)
+    if args.prepare:
+        prepare()
+    files, note = compiled_files()
+    print(note)
+    return 0 if files else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
