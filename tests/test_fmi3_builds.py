@@ -1,0 +1,79 @@
+"""FMI 3.0 builds are built once: a second run of an FMI 3.0 scenario builds nothing; the SSP export of an
+FMI 3.0 scenario carries every component, the RoadProfile too, as FMI 3.0.
+
+The FMI 3.0 bundle differs from the sources in one line (``fmi/target.py``: ``FMI_VERSION = 3``); the
+staleness check once compared it with the source's ``FMI_VERSION = 2`` and rebuilt every FMU at every run.
+"""
+
+import hashlib
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+from xml.etree.ElementTree import fromstring
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+pytestmark = pytest.mark.e2e
+
+
+def _run(args, cwd):
+    out = subprocess.run([sys.executable, "-m", "vga_fmu.cli", *args], cwd=cwd, capture_output=True, text=True,
+                         timeout=1800)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    return out.stdout + out.stderr
+
+
+def _built(text):
+    """The build's progress lines ("built fmus/fmi3/X.fmu (FMI 3.0)")."""
+    return [line for line in text.splitlines() if line.strip().startswith("built ")]
+
+
+def _files(folder):
+    return {p.name: (p.stat().st_mtime_ns, hashlib.sha1(p.read_bytes()).hexdigest()) for p in folder.glob("*.fmu")}
+
+
+def test_fmi3_scenario_second_run_builds_nothing(tmp_path):
+    fmus = tmp_path / "fmus"
+    args = ["run", str(ROOT / "scenarios" / "fig11_force_tracking.yaml"), "--set", "*.fmi=3",
+            "--fmu-dir", str(fmus), "--no-plots"]
+    first = _run(args + ["--out", str(tmp_path / "r1")], tmp_path)
+    built = _files(fmus / "fmi3")
+    assert built and _built(first), first
+    from vga_fmu.fmi.build3 import is_stale
+
+    assert not [n for n in built if is_stale(fmus / "fmi3" / n)]
+    second = _run(args + ["--out", str(tmp_path / "r2")], tmp_path)
+    assert _files(fmus / "fmi3") == built  # not rewritten: same mtimes, same bytes
+    assert not _built(second), second
+
+
+def test_a_changed_source_still_makes_an_fmi3_build_stale(tmp_path, monkeypatch):
+    """The FMI 3.0 staleness compares the bundle with the sources as that build stages them: target.py with
+    FMI_VERSION = 3 matches, any other difference (a source edited with an old mtime) is stale."""
+    from vga_fmu.fmi import build, build3
+
+    path = build3.build_all(tmp_path, ["VgaKinematics"], progress=lambda _m: None)[0]
+    assert not build3.is_stale(path)
+    real = build3.staged_bytes
+    monkeypatch.setattr(build3, "staged_bytes", lambda rel, data: real(rel, data) + (
+        b"# edited\n" if Path(rel) == Path("kinematics.py") else b""))
+    assert build.bundle_differs(path, build3.staged_bytes)
+    assert build3.is_stale(path)
+
+
+def test_export_ssp_with_fmi3_exports_every_component_as_fmi3(tmp_path):
+    out = tmp_path / "qc.ssp"
+    _run(["export-ssp", str(ROOT / "scenarios" / "quarter_car_iso8608_C.yaml"), "--set", "*.fmi=3",
+          "--set", "simulation.stop_time=0.2", "--fmu-dir", str(tmp_path / "fmus"), "-o", str(out)], tmp_path)
+    with zipfile.ZipFile(out) as z:
+        fmus = [n for n in z.namelist() if n.endswith(".fmu")]
+        assert "resources/RoadProfile.fmu" in fmus, fmus
+        versions = {}
+        for n in fmus:
+            (tmp_path / "x.fmu").write_bytes(z.read(n))
+            with zipfile.ZipFile(tmp_path / "x.fmu") as f:
+                versions[n] = fromstring(f.read("modelDescription.xml")).get("fmiVersion")
+    assert versions and set(versions.values()) == {"3.0"}, versions
