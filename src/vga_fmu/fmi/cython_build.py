@@ -154,7 +154,16 @@ def _other_pythons() -> list[str]:
     return [str(root / v / "bin" / "python") for v in PYTHON_VERSIONS if (root / v / "bin" / "python").is_file()]
 
 
+_probed: dict = {}  # interpreter -> what it told (once per process: a build_all per run asks again)
+
+
 def _probe(python: str) -> dict | None:
+    if python not in _probed:
+        _probed[python] = _ask(python)
+    return _probed[python]
+
+
+def _ask(python: str) -> dict | None:
     try:
         out = subprocess.run([python, "-c", _PROBE], capture_output=True, text=True, timeout=60)
         return json.loads(out.stdout.strip().splitlines()[-1]) if out.returncode == 0 else None
@@ -248,7 +257,7 @@ def compiled_files(progress=print) -> tuple[list[Path], str]:
     own, how = _compile_one(sys.executable, abi_tag(), version, key, progress)
     if own is None:
         return [], f"per-step code: pure Python ({how}"
-    folders, others, skipped = {abi_tag(): own}, {abi_tag(): version}, []
+    folders, others, skipped, cached = {abi_tag(): own}, {abi_tag(): version}, [], how == "cached"
     for python in _other_pythons():
         info = _probe(python)
         if info is None or not info["cython"] or not info["setuptools"]:
@@ -262,8 +271,9 @@ def compiled_files(progress=print) -> tuple[list[Path], str]:
             skipped.append(f"Python {info['short']} ({why}")
             continue
         folders[info["abi"]], others[info["abi"]] = folder, info["cython"]
+        cached = cached and why == "cached"
     abis = ", ".join(_short(a) for a in folders)
-    note = f"per-step code: compiled (Cython {version}, {abis}{', cached' if how == 'cached' else ''})"
+    note = f"per-step code: compiled (Cython {version}, {abis}{', cached' if cached else ''})"
     if skipped:
         note += "; not for " + "; ".join(skipped)
     if len(folders) == 1:
