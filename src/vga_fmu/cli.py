@@ -55,11 +55,16 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from .files import InputFileError, OutputFileError
+
     args = make_parser().parse_args(argv)
     try:
         status = args.func(args)
         sys.stdout.flush()  # here, not at exit, so that a closed pipe is handled below
         return status
+    except (InputFileError, OutputFileError) as e:  # a device, FIFO or folder named as a file; a full disk
+        print(f"vga-fmu {args.command}: {e}", file=sys.stderr)
+        return 2
     except BrokenPipeError:  # the reader went away (`vga-fmu validate X | head -1`): stop quietly
         import os
 

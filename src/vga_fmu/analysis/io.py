@@ -2,7 +2,8 @@
 
 Every writer here writes to a temporary file in the target folder and moves it
 into place with :func:`os.replace`, so a reader (or an interrupted run) sees the
-old file or the new one, never half a file.
+old file or the new one, never half a file (:mod:`vga_fmu.files`: it refuses a
+device or folder at the path and names a full disk).
 """
 
 from __future__ import annotations
@@ -10,56 +11,15 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-
-def umask() -> int:
-    """This process's umask, read without changing it where the system tells it (Linux)."""
-    try:
-        with open("/proc/self/status") as fh:
-            for line in fh:
-                if line.startswith("Umask:"):
-                    return int(line.split()[1], 8)
-    except (OSError, ValueError, IndexError):
-        pass
-    old = os.umask(0o022)  # elsewhere: set and restore (not thread-safe, but only a fallback)
-    os.umask(old)
-    return old
-
-
-def file_mode() -> int:
-    """The mode a new file gets under the umask (0644 under umask 022), as ``open()`` would give it."""
-    return 0o666 & ~umask()
-
-
-def dir_mode() -> int:
-    """The mode a new folder gets under the umask (0755 under umask 022), as ``mkdir`` would give it."""
-    return 0o777 & ~umask()
-
-
-def write_bytes_atomic(path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (temporary file + rename), with the umask's file mode."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        os.fchmod(fd, file_mode())  # mkstemp makes it 0600
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-    return path
-
-
-def write_text_atomic(path, text: str) -> Path:
-    return write_bytes_atomic(path, text.encode("utf-8"))
+# the ground floor (bounded reads, atomic writes that refuse devices and name a full disk); these
+# names stay importable from here
+from ..files import (MAX_TABLE_BYTES, InputFileError, OutputFileError, atomic_output,  # noqa: F401
+                     check_output_file, dir_mode, file_mode, open_input, read_bytes, read_text, umask,
+                     write_bytes_atomic, write_text_atomic)
 
 
 def write_json_atomic(path, obj, sort_keys: bool = True) -> Path:
@@ -102,10 +62,11 @@ def write_structured_csv(path, arr: np.ndarray) -> Path:
     return write_rows_csv(path, names, (tuple(r) for r in arr.tolist()))
 
 
-def read_csv(path) -> list[dict]:
-    """The rows of a CSV file as dicts of strings."""
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+def read_csv(path, limit: int = MAX_TABLE_BYTES, what: str = "CSV table") -> list[dict]:
+    """The rows of a CSV file as dicts of strings; a regular file of at most ``limit`` bytes
+    (:class:`InputFileError` otherwise)."""
+    text = read_text(path, limit, what)
+    return list(csv.DictReader(io.StringIO(text, newline="")))
 
 
 def save_figure_atomic(fig, path, dpi: int = 120) -> Path:
