@@ -27,7 +27,7 @@ def refs(fmu_paths, tmp_path_factory):
 
 
 def test_reference_files_have_the_cross_check_layout(refs, fmu_paths):
-    names = sorted(f.name for f in refs.iterdir())
+    names = sorted(f.name for f in refs.iterdir() if f.name != ".vga-fmu-reference.json")  # + its marker
     assert names == ["RoadProfile_README.md", "RoadProfile_ref.csv", "RoadProfile_ref.opt", "RoadProfile_ref.png",
                      "VgaActuator_README.md", "VgaActuator_in.csv", "VgaActuator_ref.csv",
                      "VgaActuator_ref.opt", "VgaActuator_ref.png"]

@@ -37,11 +37,18 @@ MAX_JSON_BYTES = 64 << 20
 MAX_TEXT_BYTES = 16 << 20
 
 
-class InputFileError(OSError, ValueError):
-    """A file named by a user that is not read: not a regular file, or larger than its bound."""
+class _PathError(OSError, ValueError):
+    def __init__(self, path, reason: str):
+        super().__init__(f"{path}: {reason}")
+        self.path, self.reason = str(path), reason
 
 
-class OutputFileError(OSError, ValueError):
+class InputFileError(_PathError):
+    """A file named by a user that is not read: not a regular file, or larger than its bound.
+    ``str()`` is ``"<path>: <reason>"``; ``.path`` and ``.reason`` hold the two."""
+
+
+class OutputFileError(_PathError):
     """An output path that cannot be written: not a regular file, or the write failed (full disk)."""
 
 
@@ -67,12 +74,12 @@ def _size(n: int) -> str:
 
 
 def _refuse_kind(path, mode: int, what: str) -> InputFileError:
-    return InputFileError(f"{path}: {_kind(mode)}, not a regular file: the {what} must be a regular file "
-                          f"(devices, FIFOs and folders are not read)")
+    return InputFileError(path, f"{_kind(mode)}, not a regular file: the {what} must be a regular file "
+                                f"(devices, FIFOs and folders are not read)")
 
 
 def _refuse_size(path, size: int, limit: int, what: str) -> InputFileError:
-    return InputFileError(f"{path}: {_size(size)}, larger than the {_size(limit)} a {what} may be")
+    return InputFileError(path, f"{_size(size)}, larger than the {_size(limit)} a {what} may be")
 
 
 def open_input(path, limit: int, what: str = "file"):
@@ -125,11 +132,11 @@ def check_output_file(path) -> Path:
         return path
     except OSError as e:
         if e.errno in (errno.ENOTDIR, errno.ELOOP, errno.ENAMETOOLONG):
-            raise OutputFileError(f"{path}: cannot be written: {e.strerror}") from None
+            raise OutputFileError(path, f"cannot be written: {e.strerror}") from None
         return path  # e.g. a dangling link's target folder cannot be read: the write says why
     if not stat.S_ISREG(st.st_mode):
-        raise OutputFileError(f"{path}: {_kind(st.st_mode)}, not a regular file: an output is written as a "
-                              f"new regular file and never replaces {_kind(st.st_mode)}; name a file")
+        raise OutputFileError(path, f"{_kind(st.st_mode)}, not a regular file: an output is written as a new "
+                                    f"regular file and never replaces {_kind(st.st_mode)}; name a file")
     return path
 
 
@@ -138,7 +145,7 @@ def _write_failed(path, e: OSError) -> OutputFileError:
         why = "no space left on the device (disk full or quota reached)"
     else:
         why = e.strerror or str(e)
-    return OutputFileError(f"{path}: cannot write: {why}; nothing written (an existing file is kept)")
+    return OutputFileError(path, f"cannot write: {why}; nothing written (an existing file is kept)")
 
 
 @contextlib.contextmanager

@@ -22,6 +22,18 @@ deviation ``max |y - y_ref|`` is at most ``AbsTol + RelTol * max |y_ref|``
 signal passing through zero is not held to zero). Outputs are sampled the way
 fmpy's ``simulate_fmu`` samples them: after ``doStep`` has reached t, before the
 inputs at t are set.
+
+What cannot be a reference is refused (:class:`ReferenceError`, exit 2), never
+compared: a ``_ref.csv`` or ``_in.csv`` holding ``inf`` or ``nan``; a RelTol that is
+not finite and positive or is larger than :data:`MAX_REL_TOL`; an AbsTol that is
+negative, not finite or larger than :data:`MAX_ABS_TOL`; a StepSize that is not
+positive, or StartTime, StopTime and StepSize that make more than
+:data:`MAX_STEPS` steps; a reference holding no variable besides the time (it
+would compare nothing). The files are read only when they are regular files of
+at most :data:`MAX_INPUT_BYTES` (a device or FIFO is refused, naming it).
+``vga-fmu reference -o DIR`` writes into an empty (or new) folder, or one it
+wrote before (its marker :data:`MARKER` lists the files); a folder holding
+anything else is refused before anything runs.
 """
 
 from __future__ import annotations
@@ -42,6 +54,16 @@ from .checks import CheckResult, format_value
 REL_TOL, ABS_TOL = 1e-4, 1e-9
 #: the cross-check rules' limit on a CSV file
 MAX_CSV_BYTES = 1 << 20
+#: the largest file read as a reference, an input or a result CSV (a user's result may exceed the
+#: cross-check rules' 1 MiB; beyond this it is refused unread)
+MAX_INPUT_BYTES = 256 << 20
+#: the largest RelTol and AbsTol accepted: beyond them a comparison passes results that are wrong
+#: (RelTol 0.1: 10 % of the signal's magnitude; AbsTol: in the variable's unit, meant for signals near 0)
+MAX_REL_TOL, MAX_ABS_TOL = 0.1, 1.0
+#: the most communication steps (StopTime - StartTime) / StepSize a reference run may take
+MAX_STEPS = 1_000_000
+#: the marker of a folder written by ``vga-fmu reference -o`` (the files it wrote)
+MARKER = ".vga-fmu-reference.json"
 
 
 @dataclass(frozen=True)
@@ -114,9 +136,13 @@ class ReferenceError(ValueError):
 
 def read_opt(path) -> dict:
     """The settings of a ``_ref.opt`` file (``Name, value`` lines) as floats; the four required ones checked."""
+    from .files import MAX_TEXT_BYTES, InputFileError, read_text
+
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path, MAX_TEXT_BYTES, "_ref.opt file")
+    except InputFileError as e:
+        raise ReferenceError(str(e)) from None
     except (OSError, UnicodeDecodeError) as e:
         raise ReferenceError(f"{path}: cannot read the options: {e}") from None
     opts = {}
@@ -135,18 +161,49 @@ def read_opt(path) -> dict:
         if not isinstance(opts.get(k), float) or not math.isfinite(opts[k]):
             raise ReferenceError(f"{path}: {k} is missing or not a number (a _ref.opt needs StartTime, "
                                  f"StopTime, StepSize, RelTol)")
-    if not opts["StartTime"] < opts["StopTime"]:
-        raise ReferenceError(f"{path}: StartTime {opts['StartTime']:g} must be before StopTime {opts['StopTime']:g}")
-    if opts["RelTol"] < 0 or not isinstance(opts.get("AbsTol", 0.0), float) or opts.get("AbsTol", 0.0) < 0:
-        raise ReferenceError(f"{path}: RelTol and AbsTol must be numbers >= 0")
+    if "AbsTol" in opts and not isinstance(opts["AbsTol"], float):
+        raise ReferenceError(f"{path}: AbsTol {opts['AbsTol']!r} is not a number")
+    check_opts(opts, str(path))
     return opts
 
 
-def read_csv(path) -> np.ndarray:
-    """A cross-check CSV file as a structured array (``time`` first); refuses what cannot be compared."""
+def check_tolerances(rel_tol, abs_tol, where: str) -> None:
+    """Refuse a RelTol that is not finite and in (0, MAX_REL_TOL], an AbsTol not finite in [0, MAX_ABS_TOL]."""
+    if not (isinstance(rel_tol, (int, float)) and math.isfinite(rel_tol) and 0 < rel_tol <= MAX_REL_TOL):
+        raise ReferenceError(f"{where}: RelTol {rel_tol!r} must be a finite number > 0 and at most "
+                             f"{MAX_REL_TOL:g} (a larger one passes wrong results)")
+    if not (isinstance(abs_tol, (int, float)) and math.isfinite(abs_tol) and 0 <= abs_tol <= MAX_ABS_TOL):
+        raise ReferenceError(f"{where}: AbsTol {abs_tol!r} must be a finite number >= 0 and at most "
+                             f"{MAX_ABS_TOL:g} (a larger one passes wrong results)")
+
+
+def check_opts(opts: dict, where: str) -> None:
+    """Refuse options that cannot make a reference run: the interval, the step (positive, at most
+    :data:`MAX_STEPS` of them), the tolerances (:func:`check_tolerances`)."""
+    start, stop, step = opts["StartTime"], opts["StopTime"], opts["StepSize"]
+    if not start < stop:
+        raise ReferenceError(f"{where}: StartTime {start:g} must be before StopTime {stop:g}")
+    if not step > 0:
+        raise ReferenceError(f"{where}: StepSize {step:g} must be a positive communication step")
+    if (stop - start) / step > MAX_STEPS:
+        raise ReferenceError(f"{where}: StartTime {start:g}, StopTime {stop:g} and StepSize {step:g} make "
+                             f"{(stop - start) / step:.3g} steps, more than the {MAX_STEPS:,} a reference run "
+                             f"may take")
+    check_tolerances(opts["RelTol"], opts.get("AbsTol", 0.0), where)
+
+
+def read_csv(path, finite: bool = False) -> np.ndarray:
+    """A cross-check CSV file as a structured array (``time`` first); refuses what cannot be compared.
+
+    ``finite``: refuse ``inf`` and ``nan`` in every column (a reference or an input; a result may hold
+    them, and then fails its comparison)."""
+    from .files import InputFileError, read_text
+
     path = Path(path)
     try:
-        lines = [ln for ln in path.read_text(encoding="utf-8").splitlines() if ln.strip()]
+        lines = [ln for ln in read_text(path, MAX_INPUT_BYTES, "CSV file").splitlines() if ln.strip()]
+    except InputFileError as e:
+        raise ReferenceError(str(e)) from None
     except (OSError, UnicodeDecodeError) as e:
         raise ReferenceError(f"{path}: cannot read: {e}") from None
     if len(lines) < 2:
@@ -168,6 +225,13 @@ def read_csv(path) -> np.ndarray:
     if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
         raise ReferenceError(f"{path}: the first column ({names[0]}) must be the time, finite and "
                              f"non-decreasing")
+    if finite:
+        for n in names[1:]:
+            bad = ~np.isfinite(data[n])
+            if bad.any():
+                k = int(np.argmax(bad))
+                raise ReferenceError(f"{path}: {n} is {data[n][k]!r} at line {k + 2} (t = {t[k]:g} s): a "
+                                     f"reference holds finite numbers only")
     return data
 
 
@@ -225,6 +289,9 @@ def compare_arrays(result: np.ndarray, reference: np.ndarray, opts: dict, units:
     sel = (t_ref >= start - slack) & (t_ref <= stop + slack)
     out = []
     names = [n for n in reference.dtype.names[1:]]
+    if not names:
+        return [CheckResult("reference", "error", message=f"the reference holds no variable besides "
+                                                         f"{tr}: it compares nothing")]
     if not np.any(sel):
         return [CheckResult("reference", "error", message=f"the reference has no sample between StartTime "
                                                          f"{start:g} s and StopTime {stop:g} s")]
@@ -277,19 +344,21 @@ def compare_files(result_csv, ref_csv, opt=None, rel_tol=None, abs_tol=None) -> 
     if opt is None:
         stem = ref_csv.name[:-len("_ref.csv")] if ref_csv.name.endswith("_ref.csv") else ref_csv.stem
         opt = ref_csv.with_name(f"{stem}_ref.opt")
-    if Path(opt).is_file():
+    reference = read_csv(ref_csv, finite=True)
+    if Path(opt).exists():
         opts = read_opt(opt)
     elif rel_tol is not None:
-        reference = read_csv(ref_csv)
         t = reference[reference.dtype.names[0]]
-        opts = {"StartTime": float(t[0]), "StopTime": float(t[-1]), "StepSize": 0.0, "RelTol": rel_tol}
+        opts = {"StartTime": float(t[0]), "StopTime": float(t[-1]), "RelTol": rel_tol}
     else:
         raise ReferenceError(f"{opt}: no options file beside the reference: give --opt or --rel-tol")
     if rel_tol is not None:
         opts["RelTol"] = float(rel_tol)
     if abs_tol is not None:
         opts["AbsTol"] = float(abs_tol)
-    return compare_arrays(read_csv(result_csv), read_csv(ref_csv), opts, what=str(result_csv))
+    check_tolerances(opts["RelTol"], opts.get("AbsTol", 0.0), "--rel-tol/--abs-tol" if rel_tol is not None
+                     or abs_tol is not None else str(opt))
+    return compare_arrays(read_csv(result_csv), reference, opts, what=str(result_csv))
 
 
 # ---------------------------------------------------------------- running an FMU
@@ -312,9 +381,26 @@ def simulate(fmu_path, inputs: np.ndarray | None, opts: dict, outputs) -> np.nda
     """Run an FMU with fmpy on ``inputs`` (structured array, ``time`` first; None: no inputs)."""
     from fmpy import simulate_fmu
 
-    step = opts["StepSize"] if opts["StepSize"] > 0 else 1e-3
-    return simulate_fmu(str(fmu_path), start_time=opts["StartTime"], stop_time=opts["StopTime"],
-                        output_interval=step, input=inputs, output=list(outputs), validate=False)
+    import shutil
+    import tempfile
+
+    from fmpy import extract
+
+    check_opts(opts, "the reference options")  # never a silent default step, never an endless run
+    step = opts["StepSize"]
+    # extracted here, not by simulate_fmu: its folder is removed when the FMU fails too (fmpy removes
+    # its own only after a run that returned)
+    where = Path(fmu_path)
+    tmp = None
+    try:
+        if not (where / "modelDescription.xml").is_file():
+            tmp = tempfile.mkdtemp(prefix="vga-fmu-reference-")
+            where = Path(extract(str(fmu_path), unzipdir=tmp))
+        return simulate_fmu(str(where), start_time=opts["StartTime"], stop_time=opts["StopTime"],
+                            output_interval=step, input=inputs, output=list(outputs), validate=False)
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def check_reference(fmu_path, ref_dir) -> list[CheckResult]:
@@ -334,8 +420,11 @@ def check_reference(fmu_path, ref_dir) -> list[CheckResult]:
             raise ReferenceError(f"{ref_dir}: no {md.modelName}_ref.csv (the reference of modelName "
                                  f"{md.modelName!r})")
         opts = read_opt(f["opt"])
-        reference = read_csv(f["ref"])
-        inputs = read_csv(f["in"]) if f["in"].is_file() else None
+        reference = read_csv(f["ref"], finite=True)
+        if len(reference.dtype.names) < 2:
+            raise ReferenceError(f"{f['ref']}: holds no variable besides {reference.dtype.names[0]}: it "
+                                 f"compares nothing")
+        inputs = read_csv(f["in"], finite=True) if f["in"].exists() else None
         known = {v.name for v in md.modelVariables}
         bad = [n for n in reference.dtype.names[1:] if n not in known]
         if inputs is not None:
@@ -491,11 +580,21 @@ def _print_results(results, seconds: float | None = None) -> int:
 
 
 def cmd_reference(args) -> int:
+    from .cosim.outdir import OutputError, check_marked_folder, write_marker
+    from .files import OutputFileError
+
+    try:  # an empty or new folder, or one this command wrote: never over a user's own files
+        written = check_marked_folder(args.out, MARKER, "vga-fmu reference")
+    except OutputError as e:
+        print(f"vga-fmu reference: {e}", file=sys.stderr)
+        return 2
     status = 0
     for fmu in args.fmus:
         try:
             files = write_reference(fmu, args.out)
-        except ReferenceError as e:
+            written |= {f.name for f in files}
+            write_marker(args.out, MARKER, "vga-fmu reference", written)
+        except (ReferenceError, OutputFileError) as e:
             print(f"vga-fmu reference: {e}", file=sys.stderr)
             status = 2
             continue

@@ -102,6 +102,49 @@ def check_out_dir(out_dir: Path) -> None:
                           f"(creating a folder in {parent})") from None
 
 
+def check_marked_folder(out_dir, marker: str, written_by: str, option: str = "-o") -> set:
+    """For a command that writes files into a folder (not a whole folder, as a run does): refuse a
+    folder that holds anything but the files listed by its ``marker`` (written by ``written_by``);
+    the names it lists (empty: a new or empty folder). Creates nothing."""
+    out_dir = Path(out_dir)
+    if out_dir.is_symlink():
+        raise OutputError(f"output folder {out_dir} is a symbolic link: name the folder itself")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise OutputError(f"output folder {out_dir} exists and is not a folder")
+    if not out_dir.is_dir():
+        return set()
+    try:
+        entries = list(out_dir.iterdir())
+    except OSError as e:
+        raise OutputError(f"cannot read the output folder {out_dir}: {e.strerror or e}") from None
+    listed: set = set()
+    m = out_dir / marker
+    if m.is_file() and not m.is_symlink():
+        from ..files import MAX_JSON_BYTES, read_text
+
+        try:
+            d = json.loads(read_text(m, MAX_JSON_BYTES, "marker"))
+            if isinstance(d, dict) and d.get("written_by") == written_by and isinstance(d.get("files"), list):
+                listed = {x for x in d["files"] if isinstance(x, str)}
+        except (OSError, ValueError, UnicodeDecodeError):
+            listed = set()
+    foreign = [p.name + ("/" if p.is_dir() else "") for p in entries
+               if not (p.name == marker and listed) and (p.name not in listed or not p.is_file() or p.is_symlink())]
+    if foreign:
+        raise OutputError(f"output folder {out_dir} holds files {written_by} did not write "
+                          f"({', '.join(sorted(foreign)[:5])}{', ...' if len(foreign) > 5 else ''}); it writes "
+                          f"only into an empty folder or one it wrote: choose another {option} or empty it")
+    return listed
+
+
+def write_marker(out_dir, marker: str, written_by: str, files) -> Path:
+    """Record the files ``written_by`` wrote into ``out_dir`` (see :func:`check_marked_folder`)."""
+    from ..files import write_text_atomic
+
+    return write_text_atomic(Path(out_dir) / marker, json.dumps(
+        {"written_by": written_by, "files": sorted(set(files))}, indent=1) + "\n")
+
+
 def make_temp(out_dir: Path, kind: str = "tmp") -> Path:
     """A temporary folder beside ``out_dir`` marked with this process (see the module docstring)."""
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.{kind}-{os.getpid()}-", dir=out_dir.parent))

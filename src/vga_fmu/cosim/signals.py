@@ -239,9 +239,17 @@ def _number(value, path, problems):
 
 
 def _read_csv(file: Path, column, time_column, path, problems):
-    try:
-        with open(file, newline="") as fh:
-            rows = list(csv.reader(fh))
+    import io
+
+    from ..files import MAX_TABLE_BYTES, InputFileError, open_input
+
+    try:  # a regular file of at most MAX_TABLE_BYTES (not /dev/zero, not a FIFO nobody writes)
+        with open_input(file, MAX_TABLE_BYTES, "table file") as raw:
+            with io.TextIOWrapper(raw, encoding="utf-8", newline="") as fh:
+                rows = list(csv.reader(fh))
+    except InputFileError as e:
+        problems.append((f"{path}.file", str(e)))
+        return None
     except OSError as e:
         problems.append((f"{path}.file", f"cannot read {file}: {e.strerror or e}"))
         return None

@@ -183,7 +183,12 @@ def decode(data: bytes) -> str:
 
 def read(path) -> object:
     """Read and parse the YAML file ``path``; :class:`OSError` if unreadable, else :class:`YamlProblem`."""
+    from ..files import InputFileError, open_input
+
     p = Path(path)
-    with open(p, "rb") as fh:
-        data = fh.read(MAX_BYTES + 1)
+    try:  # a regular file (not /dev/zero, not a FIFO nobody writes); its size is checked by decode()
+        with open_input(p, 1 << 62, "YAML file") as fh:
+            data = fh.read(MAX_BYTES + 1)
+    except InputFileError as e:
+        raise YamlProblem("(document)", e.reason) from None
     return loads(decode(data))
