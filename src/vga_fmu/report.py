@@ -21,6 +21,8 @@ import functools
 import html
 import json
 import math
+import os
+import re
 import subprocess
 import sys
 import zipfile
@@ -78,8 +80,19 @@ def fmu_guid(path) -> str | None:
 
 # --- HTML pieces ---------------------------------------------------------------------
 
+#: characters XML 1.0 and HTML forbid in a document (C0 controls but tab, newline, carriage return;
+#: DEL and the C1 controls; lone surrogates; U+FFFE, U+FFFF): shown as \\xNN / \\uNNNN text instead
+_FORBIDDEN = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\ud800-\udfff\ufffe\uffff]")
+
+
+def _visible(m) -> str:
+    c = ord(m.group())
+    return f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}"
+
+
 def _e(x) -> str:
-    return html.escape("" if x is None else str(x))
+    """``x`` as HTML text: escaped, and the characters a document may not hold written out as escapes."""
+    return html.escape(_FORBIDDEN.sub(_visible, "" if x is None else str(x)))
 
 
 def _num(x) -> str:
@@ -103,8 +116,14 @@ def _table(header, rows, classes=None, num_cols=()) -> str:
     return "\n".join(out)
 
 
+#: the largest PNG embedded in a report
+MAX_PNG_BYTES = 64 << 20
+
+
 def _figure(png: Path) -> str:
-    data = base64.b64encode(png.read_bytes()).decode("ascii")
+    from .files import read_bytes
+
+    data = base64.b64encode(read_bytes(png, MAX_PNG_BYTES, "plot")).decode("ascii")
     return (f'<figure><img alt="{_e(png.name)}" src="data:image/png;base64,{data}">'
             f"<figcaption>{_e(png.name)}</figcaption></figure>")
 
@@ -124,10 +143,54 @@ def _version() -> str:
 
 
 def _read_json(path: Path):
+    """The JSON document ``path`` holds; None when it is missing or unreadable as JSON. A device, a FIFO
+    or a file over :data:`vga_fmu.files.MAX_JSON_BYTES` raises :class:`vga_fmu.files.InputFileError`."""
+    from .files import MAX_JSON_BYTES, InputFileError, read_text
+
     try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError, UnicodeDecodeError):
+        return json.loads(read_text(path, MAX_JSON_BYTES, path.name))
+    except InputFileError:
+        raise
+    except (OSError, ValueError, UnicodeDecodeError, RecursionError):
         return None
+
+
+def _expect_type(where: str, value, types, what: str) -> None:
+    if not isinstance(value, types):
+        raise ValueError(f"{where}: must be {what}, got {type(value).__name__} {_short(value)}: a damaged "
+                         f"or foreign summary.json (vga-fmu run writes it)")
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def check_run_summary(s: dict, path) -> None:
+    """Refuse a run's ``summary.json`` whose sections have the wrong types, with one message naming
+    the key (instead of a traceback from deep in the page): ``metrics`` and ``metric_definitions``
+    mappings (of mappings), ``provenance`` a mapping whose ``fmus`` map names to mappings, ``files`` a
+    list of names."""
+    _expect_type(f"{path}: metrics", s.get("metrics"), dict, "a mapping of metric names to values")
+    for k in s["metrics"]:
+        _expect_type(f"{path}: metrics", k, str, "keyed by metric names")
+    defs = s.get("metric_definitions", {})
+    _expect_type(f"{path}: metric_definitions", defs, dict, "a mapping of metric names to definitions")
+    for k, d in defs.items():
+        _expect_type(f"{path}: metric_definitions.{k}", d, dict, "a mapping (unit, kind, ...)")
+    prov = s.get("provenance", {})
+    _expect_type(f"{path}: provenance", prov, dict, "a mapping (package_version, git_revision, fmus, ...)")
+    fmus = prov.get("fmus") or {}
+    _expect_type(f"{path}: provenance.fmus", fmus, dict, "a mapping of FMU names to {file, guid}")
+    for k, v in fmus.items():
+        _expect_type(f"{path}: provenance.fmus.{k}", v, dict, "a mapping (file, guid)")
+    for k in ("package_version", "git_revision", "per_step_code", "scenario_file"):
+        if prov.get(k) is not None:
+            _expect_type(f"{path}: provenance.{k}", prov[k], (str, int, float), "a text")
+    files = s.get("files", [])
+    _expect_type(f"{path}: files", files, list, "a list of file names")
+    for f in files:
+        _expect_type(f"{path}: files", f, str, "a list of file names")
 
 
 def expectations(summary: dict) -> list:
@@ -191,11 +254,41 @@ def _provenance_rows(prov: dict, extra=()) -> list[tuple]:
     return rows
 
 
+def inside(folder: Path, name) -> Path | None:
+    """``folder / name`` if it is a file inside ``folder``: a relative name without ``..`` whose real
+    path (symbolic links followed) lies in the real ``folder``; None otherwise. A report embeds only
+    these, so that a page shared with others carries no file from outside its result folder."""
+    if not isinstance(name, str) or not name or "\x00" in name:
+        return None
+    rel = Path(name)
+    if rel.is_absolute() or ".." in rel.parts or name.startswith(("/", "\\")):
+        return None
+    p = folder / rel
+    try:
+        real, root = p.resolve(strict=True), folder.resolve(strict=True)
+    except (OSError, RuntimeError):
+        return None
+    if root not in real.parents or not p.is_file():
+        return None
+    return p
+
+
 def _plots(folder: Path, names) -> list[str]:
-    pngs = [folder / n for n in names if str(n).endswith(".png") and (folder / n).is_file()]
-    if not pngs:
+    names = list(dict.fromkeys(str(n) for n in names if str(n).endswith(".png")))
+    pngs, left = [], []
+    for n in names:
+        p = inside(folder, n)
+        if p is not None:
+            pngs.append(p)
+        elif os.path.lexists(folder / n):  # there, but outside the folder (or a link out of it)
+            left.append(n)
+    if not pngs and not left:
         return []
-    return ["<h2>Plots</h2>"] + [_figure(p) for p in pngs]
+    out = ["<h2>Plots</h2>"] + [_figure(p) for p in pngs]
+    if left:
+        out.append("<p>Not embedded (outside this result folder): "
+                   + ", ".join(f"<code>{_e(n)}</code>" for n in left) + "</p>")
+    return out
 
 
 # --- the three reports ---------------------------------------------------------------
@@ -208,6 +301,7 @@ def write_run_report(folder) -> Path:
     s = _read_json(folder / "summary.json")
     if not isinstance(s, dict) or "metrics" not in s:
         raise ValueError(f"{folder}: no summary.json of a run (with 'metrics') to report on")
+    check_run_summary(s, folder / "summary.json")
     defs = s.get("metric_definitions", {})
     rows = []
     for name, value in s["metrics"].items():
