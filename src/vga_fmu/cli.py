@@ -65,6 +65,14 @@ def main(argv=None) -> int:
     except (InputFileError, OutputFileError) as e:  # a device, FIFO or folder named as a file; a full disk
         print(f"vga-fmu {args.command}: {e}", file=sys.stderr)
         return 2
+    except OSError as e:
+        import errno
+
+        if e.errno not in (errno.ENOSPC, errno.EDQUOT):
+            raise
+        print(f"vga-fmu {args.command}: {e.filename or 'a file'}: cannot write: no space left on the device "
+              f"(disk full or quota reached)", file=sys.stderr)
+        return 2
     except BrokenPipeError:  # the reader went away (`vga-fmu validate X | head -1`): stop quietly
         import os
 

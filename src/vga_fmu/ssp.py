@@ -49,8 +49,6 @@ binding file and every bound name exists).
 
 from __future__ import annotations
 
-import os
-import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
@@ -346,23 +344,16 @@ def export_ssp(scenario, out, *, overrides: dict | None = None, fmu_dir=None, bu
     ET.indent(root)
     ssd = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    os.close(fd)
-    try:
+    from .files import atomic_output
+
+    # whole or not at all; a device, FIFO or folder at -o is refused, a full disk named
+    with atomic_output(out) as tmp:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr(SSD_NAME, ssd)
             for key, fname in res_names.items():
                 z.write(key, f"resources/{fname}")
             for fname, data in ssv_files.items():
                 z.writestr(f"resources/{fname}", data)
-        from .analysis.io import file_mode
-
-        os.chmod(tmp, file_mode())  # mkstemp made it 0600: the umask's mode, as the other outputs
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
     result.notes = [
         f"algorithm: the reading master's; libcosim's and Ecos's fixed-step exchange is the vga-fmu "
         f"master's 'osp-fixed-step' (this scenario runs '{sc.algorithm}'); OMSimulator's {OMS_FIXED_STEP}: "
@@ -526,11 +517,12 @@ def cmd_export_ssp(args) -> int:
 
     from .cosim.cli import _parse_sets
     from .cosim.scenario import ScenarioError
+    from .files import OutputFileError
 
     try:
         res = export_ssp(args.scenario, args.out, overrides=_parse_sets(args.set), fmu_dir=args.fmu_dir,
                          progress=lambda msg: print(msg, file=sys.stderr))
-    except (ScenarioError, SspExportError) as e:
+    except (ScenarioError, SspExportError, OutputFileError) as e:
         print(e, file=sys.stderr)
         print("nothing written", file=sys.stderr)
         return 2

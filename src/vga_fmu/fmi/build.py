@@ -339,16 +339,11 @@ def build_one(name: str, out_dir: Path, compiled=None) -> Path:
 
         add_documentation(built, slave_class(name))
         target = out_dir / f"{name}.fmu"
-        fd, tmp_target = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=out_dir)
-        os.close(fd)
-        try:
+        from ..files import atomic_output
+
+        # atomic: concurrent builds never see half a file; a full disk is one message naming the FMU
+        with atomic_output(target) as tmp_target:
             shutil.copyfile(built, tmp_target)
-            from ..analysis.io import file_mode  # mkstemp made it 0600: the umask's mode (0644 under 022)
-            os.chmod(tmp_target, file_mode())
-            os.replace(tmp_target, target)  # atomic: concurrent builds never see half a file
-        finally:
-            if os.path.exists(tmp_target):
-                os.remove(tmp_target)
     return target
 
 
