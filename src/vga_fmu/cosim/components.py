@@ -7,6 +7,7 @@ other FMUs from the ``modelDescription.xml`` in their archive
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -163,9 +164,15 @@ def _check_contract_parameters(comp: Component, path, P: _Problems):
 
 
 def _suggest(name, comp: Component, causality: str) -> str:
+    names = tuple(v.name for v in comp.interface.variables.values() if v.causality == causality)
+    return _suggest_among(str(name)[:200], names)
+
+
+@functools.lru_cache(maxsize=4096)
+def _suggest_among(name: str, names: tuple) -> str:
+    """A close name (asked once per name: a misspelling repeated 10^5 times costs one look-up)."""
     import difflib
 
-    names = [v.name for v in comp.interface.variables.values() if v.causality == causality]
     close = difflib.get_close_matches(name, names, n=1)
     return f" (did you mean {short(close[0])}?)" if close else ""
 
@@ -194,6 +201,16 @@ def _ref(ref, path, P: _Problems, comps, want: tuple[str, ...] | None):
 
 
 def _connections(doc, P: _Problems, comps, claimed: set) -> tuple[list, dict]:
+    from .problems import Grouped
+
+    P = Grouped(P, "connections")  # a problem shared by many connections: once, with a count
+    try:
+        return _connections_grouped(doc, P, comps, claimed)
+    finally:
+        P.flush()
+
+
+def _connections_grouped(doc, P, comps, claimed: set) -> tuple[list, dict]:
     conns, fed = [], {}  # fed: (component, input) -> path of the connection feeding it
     for file, label, i, c in doc.get("_connections", []):
         path = f"{label}[{i}]"

@@ -56,12 +56,16 @@ class _Problems:
         return path == prefix or path.startswith(prefix + ".") or path.startswith(prefix + "[")
 
     def file_of(self, path: str) -> str:
-        """The file that gave the key at ``path``."""
-        best, file = -1, self.default_file
-        for prefix, f in self._files.items():
-            if len(prefix) > best and self._match(path, prefix):
-                best, file = len(prefix), f
-        return file
+        """The file that gave the key at ``path``: that of its longest recorded prefix (``path`` itself,
+        or ``path`` cut before a ``.`` or ``[``). Looked up prefix by prefix: the time grows with the
+        key's length, not with the number of keys recorded (10^5 connections)."""
+        files = self._files
+        if path in files:
+            return files[path]
+        for i in range(len(path) - 1, 0, -1):
+            if path[i] in ".[" and path[:i] in files:
+                return files[path[:i]]
+        return self.default_file
 
     def add(self, path: str, msg: str, file: str | None = None):
         if file is None:
@@ -74,6 +78,51 @@ class _Problems:
 
     def __len__(self):
         return len(self.items)
+
+
+class Grouped:
+    """The problems of many entries of one list (a scenario's connections), each message once.
+
+    Entries with the same problem (the same message from the same file: a target that does not
+    exist, an input already fed) are reported once, at the first entry, with how many more have it
+    and the first few of them; after :data:`MAX_GROUPS` distinct problems the rest are counted in one
+    line. Stands in for :class:`_Problems` (``add``; other attributes pass through) until
+    :meth:`flush`.
+    """
+
+    MAX_GROUPS = 20
+    SHOWN = 3
+
+    def __init__(self, P: _Problems, label: str):
+        self.P, self.label = P, label
+        self.groups: dict = {}  # (file, msg) -> paths
+
+    def __getattr__(self, name):
+        return getattr(self.P, name)
+
+    def add(self, path: str, msg: str, file: str | None = None):
+        if file is None:
+            file = self.P.file_of(path)
+        self.groups.setdefault((file, msg), []).append(path)
+
+    def __len__(self):
+        return len(self.P) + len(self.groups)
+
+    def flush(self) -> None:
+        items = list(self.groups.items())
+        for (file, msg), paths in items[:self.MAX_GROUPS]:
+            more = ""
+            if len(paths) > 1:
+                shown = ", ".join(paths[1:1 + self.SHOWN])
+                more = (f" [and {len(paths) - 1} more with the same problem: {shown}"
+                        f"{', ...' if len(paths) > 1 + self.SHOWN else ''}]")
+            self.P.add(paths[0], msg + more, file=file)
+        if len(items) > self.MAX_GROUPS:
+            rest = items[self.MAX_GROUPS:]
+            n = sum(len(p) for _, p in rest)
+            self.P.add(self.label, f"{len(rest)} more distinct problems in {n} more entries, not listed "
+                                   f"(the first {self.MAX_GROUPS} are above)", file=rest[0][0][0])
+        self.groups = {}
 
 
 def _num(value, path, P: _Problems, positive=False) -> float | None:
