@@ -35,6 +35,14 @@ def _main(args) -> int:
         for p in e.problems:
             print(p, file=sys.stderr)
         return 2
+    if args.dask is not None:
+        from .executors import DaskAddressError, check_dask_address
+
+        try:
+            check_dask_address(args.dask)
+        except DaskAddressError as e:
+            print(f"vga-fmu sweep: {e}", file=sys.stderr)
+            return 2
     out = Path(args.out) if args.out else Path("results") / "sweeps" / sweep.name
     args._out = out
     try:
@@ -69,7 +77,9 @@ def add_parser(sub) -> None:
     s.add_argument("-w", "--workers", type=int, default=None,
                    help="local worker processes (default: number of CPUs)")
     s.add_argument("--dask", default=None, metavar="SCHEDULER_ADDRESS",
-                   help="run the points on this Dask distributed scheduler (e.g. tcp://host:8786)")
+                   help="run the points on this Dask distributed scheduler (e.g. tcp://host:8786; "
+                        "refused unless scheme://host:port; a scheduler that does not answer within 30 s ends "
+                        "the sweep with a message)")
     s.add_argument("--allow-import", action="store_true",
                    help="let the sweep file name a point function outside vga-fmu's own (imports and runs "
                         "that module's code: only for sweep files you trust)")

@@ -129,14 +129,84 @@ class _LocalRunner:
             proc.join(timeout=10)
 
 
+class DaskAddressError(ValueError):
+    """A ``--dask`` value that is not the address of a Dask scheduler."""
+
+
+#: how long to wait for a Dask scheduler to accept and answer a connection [s]
+DASK_CONNECT_TIMEOUT = 30.0
+
+
+def check_dask_address(address) -> str:
+    """``address`` if it reads as a Dask scheduler's address (``scheme://host:port``), else
+    :class:`DaskAddressError` saying what to give. Nothing is connected."""
+    example = "tcp://HOST:8786 (the address the scheduler prints)"
+    if not isinstance(address, str) or not address.strip():
+        raise DaskAddressError(f"--dask: empty: give the scheduler's address, e.g. {example}")
+    text = address.strip()
+    if "://" not in text:
+        guess = f"tcp://{text}" + ("" if text.rsplit(":", 1)[-1].isdigit() else ":8786")
+        raise DaskAddressError(f"--dask {address!r}: no scheme: give the scheduler's address with its scheme, "
+                               f"e.g. {guess}")
+    scheme, _, rest = text.partition("://")
+    try:
+        from distributed.comm import registry
+
+        known = sorted(registry.backends)
+    except ImportError:  # no distributed: the runner says so
+        known = ["inproc", "tcp", "tls", "ucx", "ws", "wss"]
+    if scheme not in known:
+        raise DaskAddressError(f"--dask {address!r}: unknown scheme {scheme!r} (Dask knows: {', '.join(known)}); "
+                               f"e.g. {example}")
+    if scheme in ("tcp", "tls", "ws", "wss"):
+        host, sep, port = rest.rpartition(":") if not rest.endswith("]") else (rest, "", "")
+        if not sep:
+            host, port = rest, ""
+        if not host or "/" in host or any(c.isspace() for c in host):
+            raise DaskAddressError(f"--dask {address!r}: no host name after {scheme}://; e.g. {example}")
+        if sep and not (port.isdigit() and 0 < int(port) < 65536):
+            raise DaskAddressError(f"--dask {address!r}: port {port!r} is not a number from 1 to 65535")
+    return text
+
+
+def _connect(address: str, timeout: float):
+    """A :class:`distributed.Client` of the scheduler at ``address``, or RuntimeError after ``timeout``
+    seconds. Dask's own time-out does not cover a peer that accepts the connection and never answers
+    (the handshake waits forever), so the client is made in a thread that is abandoned then."""
+    import threading
+
+    from distributed import Client
+
+    box: dict = {}
+
+    def connect():
+        try:
+            box["client"] = Client(address, timeout=timeout)
+        except BaseException as e:  # noqa: BLE001 - reported below, in the caller's thread
+            box["error"] = e
+
+    t = threading.Thread(target=connect, name="vga-fmu-dask-connect", daemon=True)
+    t.start()
+    t.join(timeout + 5.0)
+    if t.is_alive():
+        raise RuntimeError(f"the Dask scheduler {address} did not answer within {timeout:g} s (is it a Dask "
+                           f"scheduler, and reachable?)")
+    if "error" in box:
+        e = box["error"]
+        raise RuntimeError(f"cannot connect to the Dask scheduler {address} (waited up to {timeout:g} s): "
+                           f"{type(e).__name__}: {e}") from None
+    return box["client"]
+
+
 class _DaskRunner:
     #: how long to wait for the first worker of the cluster [s]
     WORKER_TIMEOUT = 60.0
 
     def __init__(self, address):
-        from distributed import Client
-
-        self.client = address if hasattr(address, "submit") else Client(address)
+        if hasattr(address, "submit"):
+            self.client = address
+        else:
+            self.client = _connect(check_dask_address(address), DASK_CONNECT_TIMEOUT)
         self.own = not hasattr(address, "submit")
         self.futures = []
         self.shipped = None  # (scenario, working folder, manifest, blobs) once shipped
