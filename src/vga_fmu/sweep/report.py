@@ -24,7 +24,9 @@ def power_names(sweep_file) -> dict[str, str]:
     """The power metrics of a map sweep file by role: ``vga``, ``em``, ``vga_FL``, ..., ``em_RR``."""
     import yaml
 
-    text = Path(sweep_file).read_text(encoding="utf-8")
+    from ..files import MAX_TEXT_BYTES, read_text
+
+    text = read_text(Path(sweep_file), MAX_TEXT_BYTES, "sweep file")
     out = {}
     for ev in yaml.parse(text):  # the anchors name the roles: &vga_power, &em_power, &vga_FL, ...
         anchor = getattr(ev, "anchor", None)
