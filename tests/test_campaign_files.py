@@ -380,7 +380,8 @@ def test_a_full_disk_ends_in_one_message(case, tmp_path, fmu_paths):
            "export-ssp": f"{sys.executable} -m vga_fmu.cli export-ssp {ROOT / 'scenarios' / 'quarter_car_bump.yaml'}"
                          f" -o {target} --fmu-dir {fmu_dir}",
            "compare-junit": f"{sys.executable} -m vga_fmu.cli compare {res} {ref} --junit {target}"}[case]
-    script = f"mount -t tmpfs -o size=16k tmpfs {mnt} && {cmd}; echo rc=$?; ls -A {mnt} {target.parent}"
+    script = (f"mount -t tmpfs -o size=16k tmpfs {mnt} && (head -c 1M /dev/zero > {mnt}/fill 2>/dev/null; "
+              f"{cmd}; echo rc=$?; ls -A {mnt} {target.parent})")
     p = subprocess.run(["unshare", "-m", "sh", "-c", script], capture_output=True, text=True, timeout=600)
     assert "rc=2" in p.stdout, p.stdout + p.stderr[-3000:]
     assert "no space left on the device" in p.stderr and "Traceback" not in p.stderr
