@@ -230,7 +230,7 @@ def read_csv(path, finite: bool = False) -> np.ndarray:
             bad = ~np.isfinite(data[n])
             if bad.any():
                 k = int(np.argmax(bad))
-                raise ReferenceError(f"{path}: {n} is {data[n][k]!r} at line {k + 2} (t = {t[k]:g} s): a "
+                raise ReferenceError(f"{path}: {n} is {float(data[n][k])!r} at line {k + 2} (t = {t[k]:g} s): a "
                                      f"reference holds finite numbers only")
     return data
 
@@ -345,6 +345,9 @@ def compare_files(result_csv, ref_csv, opt=None, rel_tol=None, abs_tol=None) -> 
         stem = ref_csv.name[:-len("_ref.csv")] if ref_csv.name.endswith("_ref.csv") else ref_csv.stem
         opt = ref_csv.with_name(f"{stem}_ref.opt")
     reference = read_csv(ref_csv, finite=True)
+    if len(reference.dtype.names) < 2:
+        raise ReferenceError(f"{ref_csv}: holds no variable besides {reference.dtype.names[0]}: it compares "
+                             f"nothing")
     if Path(opt).exists():
         opts = read_opt(opt)
     elif rel_tol is not None:
