@@ -16,7 +16,9 @@ import numpy as np
 import pytest
 
 from vga_fmu.cli import main
-from vga_fmu.reference import MAX_ABS_TOL, MAX_REL_TOL, MAX_STEPS, check_reference, write_reference
+from vga_fmu.reference import check_reference, write_reference
+
+MAX_REL_TOL, MAX_ABS_TOL, MAX_STEPS = 0.1, 1.0, 1_000_000  # the bounds the docs state
 
 OPT = {"StartTime": "0.0", "StopTime": "1.0", "StepSize": "0.1", "RelTol": "0.0001"}
 
