@@ -357,7 +357,8 @@ def write_sweep_report(folder, sweep=None, fmu_dir=None) -> Path:
     folder = Path(folder)
     if not (folder / "sweep.csv").is_file():
         raise ValueError(f"{folder}: no sweep.csv to report on")
-    marker = _read_json(folder / ".vga-fmu-sweep.json") or {}
+    marker = _read_json(folder / ".vga-fmu-sweep.json")
+    marker = marker if isinstance(marker, dict) else {}
     rows = read_csv(folder / "sweep.csv")
     columns = list(rows[0]) if rows else []
     name = getattr(sweep, "name", None) or marker.get("sweep") or folder.name
