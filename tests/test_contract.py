@@ -28,8 +28,9 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def vga_fmu_check(args, cwd):
-    """``vga-fmu check ARGS`` in a fresh process started in ``cwd``: (exit status, stdout)."""
-    p = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "check", *map(str, args)], cwd=cwd,
+    """``vga-fmu check -v ARGS`` (every check listed) in a fresh process started in ``cwd``: (exit status,
+    stdout)."""
+    p = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "check", "-v", *map(str, args)], cwd=cwd,
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     return p.returncode, p.stdout
 

@@ -398,7 +398,7 @@ def test_vga_fmu_check_runs_on_the_fmi3_builds(fmu3_paths, tmp_path):
                        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     assert p.returncode == 0, p.stdout[-4000:]
     assert "claims no contract" not in p.stdout
-    p = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "check", str(fmu3_paths["VgaActuator"]),
+    p = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "check", "-v", str(fmu3_paths["VgaActuator"]),
                         "--junit", str(junit)], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                        text=True)
     assert p.returncode == 0, p.stdout[-4000:]

@@ -12,6 +12,8 @@ in ``message``), what was measured and the bound it was held to.
 from __future__ import annotations
 
 import math
+import os
+import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -102,45 +104,80 @@ def exit_status(results: Iterable[CheckResult]) -> int:
     return EXIT_PASS if all(r.ok for r in results) else EXIT_FAIL
 
 
-def junit_xml(suites: Sequence[tuple[str, Sequence[CheckResult]]]) -> bytes:
-    """JUnit XML (the schema GitHub Actions and GitLab CI read) for ``(suite name, results)`` pairs.
+#: the characters XML 1.0 forbids (section 2.2: C0 controls but tab, newline and carriage return; the
+#: surrogates; U+FFFE and U+FFFF); no XML parser reads a document that holds one
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def xml_text(text) -> str:
+    """``text`` with each character XML 1.0 forbids written as its escape (a form feed as ``\\x0c``,
+    ESC as ``\\x1b``): a reason or a file name holding one still gives a JUnit file a CI reads."""
+    return _NOT_XML.sub(lambda m: f"\\x{ord(m.group()):02x}" if ord(m.group()) < 0x100
+                        else f"\\u{ord(m.group()):04x}", str(text))
+
+
+def output_file_problem(path) -> str | None:
+    """Why ``path`` cannot take a report written whole (a folder, a device such as /dev/null or /dev/full,
+    a FIFO: a rename over it would replace the node), or None. Checked before the work starts."""
+    p = Path(path)
+    if p.is_dir():
+        return f"{path}: is a folder; give a file name (e.g. {Path(path) / 'report.xml'})"
+    if os.path.lexists(p) and not p.is_file():
+        return f"{path}: not a regular file (a device, FIFO or socket): refused, it is not replaced"
+    parent = p.parent if str(p.parent) else Path(".")
+    if parent.exists() and not parent.is_dir():
+        return f"{path}: {parent} is not a folder"
+    return None
+
+
+def junit_xml(suites: Sequence[tuple[str, Sequence[CheckResult]]], seconds: float | None = None) -> bytes:
+    """JUnit XML (the schema GitHub Actions and GitLab CI read) for ``(suite name, results)`` pairs
+    (or ``(suite name, results, seconds)``: the suite's wall time, as printed).
 
     A ``fail`` becomes ``<failure>``, an ``error`` ``<error>``, a ``skip`` ``<skipped>``;
-    the measured value and the bound are in the message and in ``<system-out>``.
+    the measured value and the bound are in the message and in ``<system-out>``. Every text goes
+    through :func:`xml_text`. ``seconds``: the whole run's wall time for the root's ``time`` (the
+    time a command prints; default: the sum of the checks' times).
     """
     root = ET.Element("testsuites")
     total = {s: 0 for s in STATUSES}
     total_time = 0.0
-    for suite_name, results in suites:
+    for suite_name, results, *wall in suites:
         c = counts(results)
-        t = sum(r.seconds for r in results)
+        t = wall[0] if wall else sum(r.seconds for r in results)
         for k in total:
             total[k] += c[k]
         total_time += t
+        suite_name = xml_text(suite_name)
         s = ET.SubElement(root, "testsuite", name=suite_name, tests=str(len(results)),
                           failures=str(c["fail"]), errors=str(c["error"]), skipped=str(c["skip"]),
                           time=f"{t:.3f}")
         for r in results:
-            case = ET.SubElement(s, "testcase", name=r.name, classname=suite_name, time=f"{r.seconds:.3f}")
-            detail = format_line(r)
+            case = ET.SubElement(s, "testcase", name=xml_text(r.name), classname=suite_name,
+                                 time=f"{r.seconds:.3f}")
+            detail, message = xml_text(format_line(r)), xml_text(r.message)
             if r.status == "fail":
-                ET.SubElement(case, "failure", message=r.message or detail, type="contract").text = detail
+                ET.SubElement(case, "failure", message=message or detail, type="contract").text = detail
             elif r.status == "error":
-                ET.SubElement(case, "error", message=r.message or detail, type="error").text = detail
+                ET.SubElement(case, "error", message=message or detail, type="error").text = detail
             elif r.status == "skip":
-                ET.SubElement(case, "skipped", message=r.message)
+                ET.SubElement(case, "skipped", message=message)
             ET.SubElement(case, "system-out").text = detail
     root.set("tests", str(sum(total.values())))
     root.set("failures", str(total["fail"]))
     root.set("errors", str(total["error"]))
     root.set("skipped", str(total["skip"]))
-    root.set("time", f"{total_time:.3f}")
+    root.set("time", f"{total_time if seconds is None else seconds:.3f}")
     ET.indent(root)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
 
-def write_junit(path, suites: Sequence[tuple[str, Sequence[CheckResult]]]) -> Path:
-    """Write :func:`junit_xml` to ``path``, whole or not at all."""
+def write_junit(path, suites: Sequence[tuple[str, Sequence[CheckResult]]], seconds: float | None = None) -> Path:
+    """Write :func:`junit_xml` to ``path``, whole or not at all. Raises ``OSError`` with a message
+    naming ``path`` when it is not a regular file (:func:`output_file_problem`) or the write fails."""
     from .analysis.io import write_bytes_atomic
 
-    return write_bytes_atomic(Path(path), junit_xml(suites))
+    why = output_file_problem(path)
+    if why:
+        raise OSError(why)
+    return write_bytes_atomic(Path(path), junit_xml(suites, seconds))

@@ -56,6 +56,8 @@ def load(name: str) -> dict:
 
     Raises ``KeyError`` naming the known contracts if there is none.
     """
+    if not isinstance(name, str) or name not in names():  # a modelName of '../../x' names no contract
+        raise KeyError(f"no contract named {name!r}; known: {', '.join(names())}")
     f = resources.files(__name__) / "data" / f"{name}.json"
     if not f.is_file():
         raise KeyError(f"no contract named {name!r}; known: {', '.join(names())}")

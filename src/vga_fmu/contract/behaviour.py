@@ -22,7 +22,7 @@ from typing import Callable
 
 from ..checks import CheckResult, format_value
 from .interface import _same
-from .host import DISCARD, ERROR, FATAL, OK, WARNING, Instance, run
+from .host import DISCARD, ERROR, FATAL, OK, WARNING, Instance, run, status_name
 
 #: length of the generic runs [s] and number of steps before a state is saved
 T_RUN = 0.2
@@ -294,8 +294,8 @@ def input_range(fmu, contract):
                 status = inst.step(3 * h, h)
                 statuses.append(status)
                 if status not in (DISCARD, ERROR):
-                    problems.append(f"{name} = {bad} gave status {status} (expected {DISCARD} discard or "
-                                    f"{ERROR} error)")
+                    problems.append(f"{name} = {bad} gave {status_name(status, fmu.fmi)} (expected "
+                                    f"{status_name(DISCARD, fmu.fmi)} or {status_name(ERROR, fmu.fmi)})")
                     continue
                 if not any(st >= ERROR for st, _c, _m in inst.logs):
                     problems.append(f"{name} = {bad} was refused without a logged reason")
@@ -311,7 +311,8 @@ def input_range(fmu, contract):
                     problems.append(f"{name} = {bad}: the refused step changed the state ({first})")
         ok = not problems
         res.append(CheckResult(f"behaviour.input_range.{name}", "pass" if ok else "fail",
-                               "statuses " + ", ".join(map(str, statuses)), CHECKS["input_range"].bound,
+                               ", ".join(status_name(st, fmu.fmi) for st in statuses),
+                               CHECKS["input_range"].bound,
                                CHECKS["input_range"].reason if ok else "; ".join(problems)))
     return res
 
@@ -383,7 +384,7 @@ def two_instances(fmu, contract):
                 for inst in (a, b):
                     st = inst.step(t, h)
                     if st > WARNING and problem is None:
-                        problem = f"fmi2DoStep at t = {t:.6g} s returned status {st}"
+                        problem = f"fmi{fmu.fmi}DoStep at t = {t:.6g} s returned {status_name(st, fmu.fmi)}"
     finally:
         a.free()
         b.free()
@@ -434,8 +435,12 @@ def step_cost(fmu, contract):
                                   f"library's {t_lib * 1e6:.1f} us")]
 
 
-def run_checks(fmu, contract, names=None) -> list[CheckResult]:
-    """Run the contract's behavioural checks (or those ``names``) on the open FMU ``fmu``."""
+def run_checks(fmu, contract, names=None, on_start=None, on_result=None) -> list[CheckResult]:
+    """Run the contract's behavioural checks (or those ``names``) on the open FMU ``fmu``.
+
+    ``on_start(name)`` is called before each check (``behaviour.<check>``) and ``on_result(results)``
+    with its results after it: a parent process watching the check names the one that was running
+    when the FMU hung or crashed."""
     results = []
     missing = [v["name"] for v in contract["variables"] if v["causality"] in ("input", "output")
                and v["name"] not in fmu.var]
@@ -448,13 +453,20 @@ def run_checks(fmu, contract, names=None) -> list[CheckResult]:
         if c is None:
             results.append(CheckResult(f"behaviour.{name}", "error",
                                        message=f"this vga-fmu has no behavioural check {name!r}"))
+            if on_result:
+                on_result(results[-1:])
             continue
+        if on_start:
+            on_start(f"behaviour.{name}")
         try:
             got = c.function(fmu, contract)
         except Exception as e:  # the check could not be carried out: an error, not a failure
             got = [CheckResult(f"behaviour.{name}", "error", message=f"{type(e).__name__}: {e}")]
         dt = (time.perf_counter() - t0) / max(1, len(got))
-        results += [CheckResult(r.name, r.status, r.value, r.bound, r.message, dt) for r in got]
+        got = [CheckResult(r.name, r.status, r.value, r.bound, r.message, dt) for r in got]
+        results += got
+        if on_result:
+            on_result(got)
     return results
 
 

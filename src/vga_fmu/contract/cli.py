@@ -1,32 +1,52 @@
 """``vga-fmu check FMU [FMU ...]``: an FMU against its published contract, as a CI step.
 
 Exit status: 0 when every check passed (or was skipped), 1 when one failed or
-could not be carried out, 2 when an FMU cannot be checked at all (not an FMU,
-not FMI 2.0 or 3.0 co-simulation, no contract of that name). docs/contract.md.
+could not be carried out (or timed out), 2 when an FMU cannot be checked at all
+(no such file, not an FMU, a hostile archive, not FMI 2.0 or 3.0 co-simulation,
+no contract of that name) or the command cannot run (a --junit path that is a
+folder or a device, --sandbox without bubblewrap). docs/contract.md.
 
 Each FMU is checked in a process of its own (this module run as a script by
 :func:`check_in_child`): pythonfmu imports an FMU's script by its module name,
 so a second build of the same FMU loaded into one process would silently run
-the first one's code; and an FMU that crashes its process is reported as an
-error instead of ending the check of the others.
+the first one's code; an FMU that crashes its process is reported as an error
+naming the check that was running, instead of ending the check of the others;
+and an FMU that hangs is stopped. The child reports each check as it starts and
+ends (JSON lines in a file of its scratch folder); the parent holds each check
+to :data:`CHECK_TIMEOUT` and each FMU to :data:`FMU_TIMEOUT` seconds, kills the
+child's process group when one runs out, and removes the scratch folder (the
+extracted FMU, the child's TMPDIR) whatever happened. ``--sandbox`` runs the
+child under bubblewrap (:func:`sandbox_argv`): the file system read-only but
+the scratch folder, no network.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import tempfile
 import time
 
 from ..checks import (EXIT_FAIL, EXIT_PASS, EXIT_UNCHECKABLE, CheckResult, exit_status, format_line,
-                      summary_line, write_junit)
+                      output_file_problem, summary_line, write_junit)
 from . import load, names
 from .host import FmuFile, NotCheckable
 
+#: default time limits [s]: each check (the interface checks count as one, each behavioural check
+#: and the reference comparison as one each), and all the checks of one FMU
+CHECK_TIMEOUT = 120.0
+FMU_TIMEOUT = 600.0
+_POLL = 0.05
+#: how long a child that has reported every check may take to end before it is killed [s]
+_EXIT_GRACE = 10.0
 
-def check_fmu(path, contract_name: str | None = None, quick: bool = False, reference=None):
+
+def check_fmu(path, contract_name: str | None = None, quick: bool = False, reference=None, on_start=None,
+              on_result=None, on_contract=None):
     """Check the FMU at ``path`` against its contract.
 
     Parameters
@@ -41,10 +61,17 @@ def check_fmu(path, contract_name: str | None = None, quick: bool = False, refer
         A folder of reference results (``<Model>_in.csv``, ``_ref.csv``, ``_ref.opt``):
         :func:`vga_fmu.reference.check_reference` adds its checks.
 
+    on_start, on_result, on_contract : callables, optional
+        ``on_start(check)`` before each check (``interface``, ``behaviour.<name>``,
+        ``reference``), ``on_result(results)`` after it, ``on_contract(contract, claimed,
+        planned)`` once the contract is known (``planned``: the checks to come).
+
     Returns ``(contract, claimed, results)``: the contract dict, the contract
     version the FMU claims (text, or None) and the :class:`CheckResult` list.
     Raises :class:`NotCheckable` when the FMU cannot be checked at all.
     """
+    on_start = on_start or (lambda _name: None)
+    on_result = on_result or (lambda _results: None)
     from .behaviour import run_checks
     from .interface import check_interface, claimed_contract
 
@@ -58,14 +85,22 @@ def check_fmu(path, contract_name: str | None = None, quick: bool = False, refer
                                "choose one with --contract NAME)") from None
         claim = claimed_contract(fmu.xml)
         claimed = f"{claim.get('name')} {claim.get('version')}" if claim else None
+        if on_contract:
+            planned = ["interface"] + ([] if quick else [f"behaviour.{n}" for n in contract["behaviour"]])
+            on_contract(contract, claimed, planned + (["reference"] if reference is not None else []))
+        on_start("interface")
         t0 = time.perf_counter()
         results = check_interface(fmu, contract)
         dt = (time.perf_counter() - t0) / max(1, len(results))
         results = [CheckResult(r.name, r.status, r.value, r.bound, r.message, dt) for r in results]
+        on_result(results)
         if not quick:
-            results += run_checks(fmu, contract)
+            results += run_checks(fmu, contract, on_start=on_start, on_result=on_result)
         if reference is not None:
-            results += _reference_checks(path, reference)
+            on_start("reference")
+            got = _reference_checks(path, reference)
+            on_result(got)
+            results += got
         return contract, claimed, results
     finally:
         fmu.close()
@@ -84,31 +119,154 @@ def _reference_checks(path, ref_dir) -> list[CheckResult]:
                             seconds=time.perf_counter() - t0)]
 
 
-def check_in_child(path, contract_name=None, quick=False, reference=None):
-    """:func:`check_fmu` in a fresh Python process; the same return value (the contract as its
-    name, version and hash only). Raises :class:`NotCheckable` as :func:`check_fmu` does."""
-    fd, out = tempfile.mkstemp(prefix="vga_fmu_check_", suffix=".json")
-    os.close(fd)
-    argv = [sys.executable, "-m", "vga_fmu.contract.cli", str(path), "--out", out]
+def sandbox_argv(scratch: str) -> list[str]:
+    """The bubblewrap (``bwrap``) prefix that runs a command with the whole file system read-only but
+    ``scratch`` (and a private /dev and /proc), no network, in its own PID namespace (everything it
+    starts dies with it), in a new session (no access to the terminal). Raises ``OSError`` when
+    bwrap is not installed or cannot make its namespaces here."""
+    bwrap = shutil.which("bwrap")
+    if bwrap is None:
+        raise OSError("--sandbox needs bubblewrap (bwrap) on PATH (Debian/Ubuntu: apt-get install bubblewrap)")
+    argv = [bwrap, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--bind", scratch, scratch,
+            "--unshare-net", "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--die-with-parent",
+            "--new-session", "--chdir", os.getcwd(), "--"]
+    probe = subprocess.run(argv + ["true"], stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                           errors="replace", timeout=60)
+    if probe.returncode != 0:
+        raise OSError(f"--sandbox: bubblewrap cannot make its namespaces here ({probe.stderr.strip()[-300:]}); "
+                      "in a container, allow user namespaces or run the check on the CI host")
+    return argv
+
+
+def _signal_name(rc: int) -> str:
+    try:
+        return signal.Signals(-rc).name
+    except ValueError:
+        return f"signal {-rc}"
+
+
+def _kill_group(proc) -> None:
+    """SIGKILL the child's process group (the child and whatever it started that stayed in it)."""
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def check_in_child(path, contract_name=None, quick=False, reference=None, *, check_timeout=CHECK_TIMEOUT,
+                   fmu_timeout=FMU_TIMEOUT, sandbox=False):
+    """:func:`check_fmu` in a fresh Python process, under the time limits: ``(contract, claimed, results,
+    seconds)`` (the contract as its name, version and hash only; the wall time of the child). Raises
+    :class:`NotCheckable` as :func:`check_fmu`.
+
+    A check that runs out of time, or during which the child dies (a signal, an exit without a
+    report), is an ``error`` naming it; the checks that had not started are ``skip`` (not run).
+    The child's scratch folder (TMPDIR, the extracted FMU) is removed on every path."""
+    from ..cosim.backends import extraction_root
+
+    scratch = tempfile.mkdtemp(prefix="vga-fmu-check-", dir=extraction_root())
+    try:
+        return _run_child(path, contract_name, quick, reference, scratch, check_timeout, fmu_timeout, sandbox)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _run_child(path, contract_name, quick, reference, scratch, check_timeout, fmu_timeout, sandbox):
+    events_path = os.path.join(scratch, "events.jsonl")
+    tmp = os.path.join(scratch, "tmp")
+    os.mkdir(tmp)
+    argv = [sys.executable, "-m", "vga_fmu.contract.cli", str(path), "--events", events_path]
     argv += (["--contract", contract_name] if contract_name else []) + (["--quick"] if quick else [])
     argv += ["--reference", str(reference)] if reference is not None else []
+    if sandbox:
+        argv = sandbox_argv(scratch) + argv
+    env = dict(os.environ, TMPDIR=tmp, TEMP=tmp, TMP=tmp)
+    t0 = time.perf_counter()
+    with open(os.path.join(scratch, "output.log"), "wb") as log:
+        proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env,
+                                start_new_session=True)
+    state = {"contract": None, "claimed": None, "planned": [], "results": [], "running": None, "since": t0,
+             "done": False, "uncheckable": None}
+    pos, buf, timed_out = 0, b"", None
     try:
-        t0 = time.perf_counter()
-        proc = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace")
-        try:
-            with open(out, encoding="utf-8") as f:
-                data = json.load(f)
-        except (OSError, ValueError):
-            tail = " | ".join(proc.stdout.strip().splitlines()[-3:])
-            return ({"modelName": "?", "version": "?", "interface_hash": "?"}, None,
-                    [CheckResult("fmu", "error", message=f"the check process ended with status {proc.returncode} "
-                                 f"before it reported ({tail or 'no output'})",
-                                 seconds=time.perf_counter() - t0)])
+        while True:
+            finished = proc.poll() is not None
+            pos, buf = _read_events(events_path, pos, buf, state)
+            if finished:
+                break
+            now = time.perf_counter()
+            if state["done"] and now - state["done"] > _EXIT_GRACE:
+                break  # every check reported; the child does not end (the finally below kills it)
+            if now - t0 > fmu_timeout:
+                timed_out = (fmu_timeout, "the time limit of one FMU's checks; --fmu-timeout")
+            elif state["running"] is not None and now - state["since"] > check_timeout:
+                timed_out = (check_timeout, "the time limit of one check; --timeout")
+            if timed_out:
+                _kill_group(proc)
+                proc.wait()
+                pos, buf = _read_events(events_path, pos, buf, state)
+                break
+            time.sleep(_POLL)
     finally:
-        os.remove(out)
-    if "uncheckable" in data:
-        raise NotCheckable(data["uncheckable"])
-    return data["contract"], data["claimed"], [CheckResult(**r) for r in data["results"]]
+        _kill_group(proc)  # what the child left behind (a background process holding its output)
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait()
+    seconds = time.perf_counter() - t0
+    if state["uncheckable"] is not None:
+        raise NotCheckable(state["uncheckable"])
+    results = state["results"]
+    if not state["done"]:
+        running = state["running"] or "fmu"
+        took = time.perf_counter() - state["since"]
+        if timed_out:
+            msg = f"timed out after {timed_out[0]:g} s ({timed_out[1]}): the FMU's process was killed"
+        else:
+            with open(os.path.join(scratch, "output.log"), "rb") as f:
+                f.seek(max(0, os.path.getsize(f.name) - 4000))
+                tail = " | ".join(f.read().decode("utf-8", "replace").strip().splitlines()[-3:])
+            how = (f"was killed by {_signal_name(proc.returncode)}" if proc.returncode < 0
+                   else f"ended with status {proc.returncode}")
+            msg = f"the check process {how} while {running} ran, before it reported ({tail or 'no output'})"
+        results = results + [CheckResult(running, "error", message=msg, seconds=took)]
+        done = {r.name for r in results}
+        rest = [c for c in state["planned"] if c != running and c not in done
+                and not any(n == c or n.startswith(c + ".") for n in done)]
+        results += [CheckResult(c, "skip", message=f"not run: {running} did not finish") for c in rest]
+    contract = state["contract"] or {"modelName": "?", "version": "?", "interface_hash": "?"}
+    return contract, state["claimed"], results, seconds
+
+
+def _read_events(path, pos, buf, state):
+    """Read the child's new event lines from ``path`` (from byte ``pos``) into ``state``."""
+    try:
+        with open(path, "rb") as f:
+            f.seek(pos)
+            data = f.read()
+    except FileNotFoundError:
+        return pos, buf
+    pos += len(data)
+    buf += data
+    *lines, buf = buf.split(b"\n")
+    for line in lines:
+        try:
+            ev = json.loads(line)
+        except ValueError:
+            continue
+        kind = ev.get("event")
+        if kind == "contract":
+            state["contract"], state["claimed"], state["planned"] = ev["contract"], ev["claimed"], ev["planned"]
+        elif kind == "start":
+            state["running"], state["since"] = ev["check"], time.perf_counter()
+        elif kind == "results":
+            state["results"] += [CheckResult(**r) for r in ev["results"]]
+            state["running"] = None
+        elif kind == "uncheckable":
+            state["uncheckable"] = ev["message"]
+        elif kind == "done":
+            state["done"], state["running"] = time.perf_counter(), None
+            state["results"] = [CheckResult(**r) for r in ev["results"]]
+    return pos, buf
 
 
 def _child(argv) -> int:
@@ -117,49 +275,86 @@ def _child(argv) -> int:
 
     ap = argparse.ArgumentParser()
     ap.add_argument("fmu")
-    ap.add_argument("--out", required=True)
+    ap.add_argument("--events", required=True)
     ap.add_argument("--contract")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--reference")
     a = ap.parse_args(argv)
-    try:
-        contract, claimed, results = check_fmu(a.fmu, a.contract, a.quick, a.reference)
-        data = {"contract": {k: contract[k] for k in ("modelName", "version", "interface_hash")},
-                "claimed": claimed, "results": [asdict(r) for r in results]}
-    except NotCheckable as e:
-        data = {"uncheckable": str(e)}
-    from ..analysis.io import write_json_atomic
+    with open(a.events, "a", encoding="utf-8") as ev:
+        def emit(**kw):
+            ev.write(json.dumps(kw, allow_nan=True) + "\n")
+            ev.flush()
 
-    write_json_atomic(a.out, data, sort_keys=False)
+        def contract_known(contract, claimed, planned):
+            emit(event="contract", contract={k: contract[k] for k in ("modelName", "version", "interface_hash")},
+                 claimed=claimed, planned=planned)
+
+        emit(event="start", check="fmu")
+        try:
+            _c, _claimed, results = check_fmu(a.fmu, a.contract, a.quick, a.reference, on_start=lambda n: emit(event="start", check=n),
+                      on_result=lambda rs: emit(event="results", results=[asdict(r) for r in rs]),
+                      on_contract=contract_known)
+        except NotCheckable as e:
+            emit(event="uncheckable", message=str(e))
+            return 0
+        emit(event="done", results=[asdict(r) for r in results])
     return 0
 
 
+def _print_fmu(path, contract, claimed, results, seconds, verbose) -> None:
+    print(f"== {path}")
+    for r in results:
+        if verbose or r.status in ("fail", "error"):
+            print(format_line(r))
+    print(f"contract {contract['modelName']} {contract['version']} ({contract['interface_hash'][:19]}); "
+          f"the FMU claims {claimed or 'no contract version'}: {summary_line(results, seconds)}")
+
+
 def _cmd_check(args) -> int:
+    check_timeout, fmu_timeout = args.timeout, args.fmu_timeout
+    for name, v in (("--timeout", check_timeout), ("--fmu-timeout", fmu_timeout)):
+        if not (v > 0 and v < 1e7):
+            print(f"vga-fmu check: {name} {v:g}: give a number of seconds above 0", file=sys.stderr)
+            return EXIT_UNCHECKABLE
+    if args.junit:
+        why = output_file_problem(args.junit)
+        if why:
+            print(f"vga-fmu check: --junit {why}", file=sys.stderr)
+            return EXIT_UNCHECKABLE
+    if args.sandbox:
+        try:
+            sandbox_argv(tempfile.gettempdir())
+        except (OSError, subprocess.SubprocessError) as e:
+            print(f"vga-fmu check: {e}", file=sys.stderr)
+            return EXIT_UNCHECKABLE
     suites, status, t_all = [], EXIT_PASS, time.perf_counter()
     uncheckable = False
     for path in args.fmus:
         t0 = time.perf_counter()
-        print(f"== {path}")
         try:
-            contract, claimed, results = check_in_child(path, args.contract, args.quick, args.reference)
+            contract, claimed, results, seconds = check_in_child(
+                path, args.contract, args.quick, args.reference, check_timeout=check_timeout,
+                fmu_timeout=fmu_timeout, sandbox=args.sandbox)
         except NotCheckable as e:
-            r = CheckResult("fmu", "error", message=str(e))
+            r = CheckResult("fmu", "error", message=str(e), seconds=time.perf_counter() - t0)
+            print(f"== {path}")
             print(format_line(r))
-            suites.append((str(path), [r]))
+            suites.append((str(path), [r], r.seconds))
             uncheckable = True
             continue
-        print(f"contract {contract['modelName']} {contract['version']} ({contract['interface_hash'][:19]}); "
-              f"the FMU claims {claimed or 'no contract version'}")
-        for r in results:
-            print(format_line(r))
-        print(summary_line(results, time.perf_counter() - t0))
-        suites.append((f"{contract['modelName']} ({path})", results))
+        _print_fmu(path, contract, claimed, results, seconds, args.verbose)
+        suites.append((f"{contract['modelName']} ({path})", results, seconds))
         status = max(status, exit_status(results))
-    every = [r for _, rs in suites for r in rs]
+    every = [r for s in suites for r in s[1]]
+    seconds = time.perf_counter() - t_all
     if len(args.fmus) > 1:
-        print(f"== all: {summary_line(every, time.perf_counter() - t_all)}")
+        print(f"== all: {summary_line(every, seconds)}")
     if args.junit:
-        write_junit(args.junit, suites)
+        try:
+            write_junit(args.junit, suites, seconds)
+        except OSError as e:
+            print(f"vga-fmu check: --junit {args.junit}: not written ({e.strerror or e})", file=sys.stderr)
+            return EXIT_UNCHECKABLE
         print(f"wrote {args.junit}")
     return EXIT_UNCHECKABLE if uncheckable else (EXIT_FAIL if status else EXIT_PASS)
 
@@ -167,7 +362,9 @@ def _cmd_check(args) -> int:
 def add_parser(sub) -> None:
     """Register ``vga-fmu check`` on the subparsers ``sub``."""
     p = sub.add_parser("check", help="check FMUs against their published contract (interface and behaviour)",
-                       description=__doc__.splitlines()[0])
+                       description="Check FMUs against their published contract, each in a process of its own "
+                                   "under time limits. Exit 0: all passed; 1: a check failed, errored or timed "
+                                   "out; 2: an FMU could not be checked at all. docs/contract.md")
     p.add_argument("fmus", nargs="+", metavar="FMU", help="FMU files (any FMI 2.0 or 3.0 co-simulation FMU)")
     p.add_argument("--contract", metavar="NAME", help="the contract to check against (default: the FMU's "
                                                       "modelName)")
@@ -175,6 +372,16 @@ def add_parser(sub) -> None:
     p.add_argument("--junit", metavar="FILE", help="write the results as JUnit XML")
     p.add_argument("--reference", metavar="DIR", help="also compare with the reference results in DIR "
                                                       "(<Model>_in.csv, _ref.csv, _ref.opt)")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="list every check (default: one line per FMU, and each failure and error in full)")
+    p.add_argument("--timeout", type=float, default=CHECK_TIMEOUT, metavar="SECONDS",
+                   help=f"time limit of each check (default {CHECK_TIMEOUT:g} s); on expiry the FMU's process "
+                        "is killed and the check reported as an error")
+    p.add_argument("--fmu-timeout", type=float, default=FMU_TIMEOUT, metavar="SECONDS",
+                   help=f"time limit of all the checks of one FMU (default {FMU_TIMEOUT:g} s)")
+    p.add_argument("--sandbox", action="store_true",
+                   help="run each FMU's checks under bubblewrap (bwrap): the file system read-only but the "
+                        "check's scratch folder, no network; for an FMU from a supplier")
     p.set_defaults(func=_cmd_check)
 
 

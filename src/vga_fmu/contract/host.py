@@ -14,6 +14,15 @@ from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2Ca
 
 #: fmi2Status values
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
+_STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal")
+
+
+def status_name(status: int, fmi: int = 2) -> str:
+    """``fmi2Discard`` for 2 (``fmi3Discard`` for an FMI 3.0 FMU); the number for one FMI does not define."""
+    try:
+        return f"fmi{fmi}{_STATUS_NAMES[int(status)]}"
+    except (IndexError, ValueError, TypeError):
+        return f"status {status}"
 
 
 class Instance:
@@ -111,7 +120,8 @@ def run(inst: Instance, inputs, outputs, signal, n: int, h: float, t0: float = 0
             return times, rows, f"{', '.join(bad)} at t = {t:.6g} s"
         status = inst.step(t, h)
         if status > WARNING:
-            return times, rows, f"fmi2DoStep at t = {t:.6g} s returned status {status}"
+            fmi = getattr(inst.fmu_info, "fmi", 2)
+            return times, rows, f"fmi{fmi}DoStep at t = {t:.6g} s returned {status_name(status, fmi)}"
     t = t0 + n * h
     row = inst.get(outputs)
     times.append(t)
@@ -193,13 +203,22 @@ class FmuFile:
     """
 
     def __init__(self, path):
+        import os
         import zipfile
 
         from fmpy import read_model_description
 
+        from ..fmi.archive import ArchiveError, check_archive
+
         self.path = str(path)
-        if not zipfile.is_zipfile(self.path):
-            raise NotCheckable(f"{self.path}: not an FMU (no zip archive)")
+        self._unzip_dir = None
+        self._extracted = None
+        if not os.path.lexists(self.path):
+            raise NotCheckable(f"{self.path}: no such file")
+        try:
+            check_archive(self.path)  # the master's archive check, before anything reads the FMU
+        except ArchiveError as e:
+            raise NotCheckable(str(e)) from None
         try:
             self.md = read_model_description(self.path, validate=False)
         except Exception as e:  # fmpy raises several types for a broken model description
@@ -217,22 +236,23 @@ class FmuFile:
             self.md.modelVariables = [v for v in self.md.modelVariables if v.causality != "independent"]
         self.var = {v.name: v for v in self.md.modelVariables}
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self._unzip_dir = None
 
     @property
     def unzip_dir(self) -> str:
+        """The FMU unpacked by the master's safe extraction into a folder it can be loaded from
+        (:func:`vga_fmu.cosim.backends.extracted`: whatever TMPDIR holds), removed by :meth:`close`."""
         if self._unzip_dir is None:
-            from fmpy import extract
+            from ..cosim.backends import extracted
 
-            self._unzip_dir = extract(self.path)
+            ctx = extracted(self.path)
+            self._unzip_dir = ctx.__enter__()
+            self._extracted = ctx
         return self._unzip_dir
 
     def close(self):
-        if self._unzip_dir is not None:
-            import shutil
-
-            shutil.rmtree(self._unzip_dir, ignore_errors=True)
-            self._unzip_dir = None
+        if self._extracted is not None:
+            ctx, self._extracted, self._unzip_dir = self._extracted, None, None
+            ctx.__exit__(None, None, None)
 
     def start(self, name):
         """The start value the FMU declares for ``name`` (float or bool), or None."""
