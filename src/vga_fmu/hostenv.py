@@ -27,7 +27,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import zipfile
 from pathlib import Path
 
 from .checks import CheckResult, exit_status, format_line, summary_line
@@ -175,9 +174,16 @@ def check_c_host(env: dict, fmu, *, steps: int = 50, step: float = 1e-3, rtol: f
                "the C host is tests/c_host/host.c of a source checkout, not found here" if src is None else
                "the C host uses dlopen and the linux64 binary")
         return [CheckResult("host_env.c_host", "skip", message=why)]
+    from .cosim.backends import extraction_root
+    from .fmi.archive import ArchiveError, check_archive, extract
+
+    try:
+        check_archive(fmu)  # the master's archive check, before anything reads the FMU
+    except ArchiveError as e:
+        return [CheckResult("host_env.fmu", "error", message=str(e))]
     results = []
     F0, amp, freq, alpha = 350 * 9.81, 200.0, 10.0, 0.02
-    with tempfile.TemporaryDirectory(prefix="vga_fmu_host_env_") as tmp:
+    with tempfile.TemporaryDirectory(prefix="vga_fmu_host_env_", dir=extraction_root()) as tmp:
         tmp = Path(tmp)
         t0 = time.perf_counter()
         build = subprocess.run([cc, "-O1", "-o", str(tmp / "host"), str(src), "-ldl", "-lm"],
@@ -188,8 +194,8 @@ def check_c_host(env: dict, fmu, *, steps: int = 50, step: float = 1e-3, rtol: f
                                    seconds=time.perf_counter() - t0))
         md = read_model_description(str(fmu))
         vr = {v.name: v.valueReference for v in md.modelVariables}
-        with zipfile.ZipFile(fmu) as z:
-            z.extractall(tmp / "fmu")
+        (tmp / "fmu").mkdir()
+        extract(fmu, tmp / "fmu")  # the master's safe extraction
         binary = tmp / "fmu" / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
         run_env = {"PATH": "/usr/bin:/bin", **env}
         t0 = time.perf_counter()
@@ -236,6 +242,13 @@ def cmd_host_env(args) -> int:
         from .fmi.build import build_all
 
         fmu = Path(build_all(Path(args.fmu_dir), ["VgaActuator"], progress=lambda m: print(m, file=sys.stderr))[0])
+    from .fmi.archive import ArchiveError, check_archive
+
+    try:
+        check_archive(fmu)  # refused before anything reads or loads it
+    except ArchiveError as e:
+        print(f"host-env: {e}", file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
     results = check_c_host(host_environment(facts), fmu)
     for r in results:

@@ -294,13 +294,39 @@ def compare_files(result_csv, ref_csv, opt=None, rel_tol=None, abs_tol=None) -> 
 
 # ---------------------------------------------------------------- running an FMU
 
+#: the most output points a reference run may have ((StopTime - StartTime) / StepSize): a _ref.opt of
+#: StepSize 1e-300 or StopTime 1e9 is refused instead of run for ever
+MAX_REFERENCE_STEPS = 1_000_000
+
+
+def _steps_problem(opts: dict, where) -> str | None:
+    step = opts["StepSize"] if opts["StepSize"] > 0 else 1e-3
+    n = (opts["StopTime"] - opts["StartTime"]) / step
+    if not n <= MAX_REFERENCE_STEPS:
+        return (f"{where}: StartTime {opts['StartTime']:g} s to StopTime {opts['StopTime']:g} s at StepSize "
+                f"{step:g} s is {n:.3g} steps, more than the {MAX_REFERENCE_STEPS} a reference run may have")
+    return None
+
+
 def _model(fmu_path):
     from fmpy import read_model_description
 
+    from .fmi.archive import ArchiveError, check_archive
+
     try:
-        return read_model_description(str(fmu_path))
+        check_archive(fmu_path)  # the master's archive check, before fmpy reads anything of it
+    except ArchiveError as e:
+        raise ReferenceError(str(e)) from None
+    try:
+        md = read_model_description(str(fmu_path))
     except Exception as e:  # not a zip, no modelDescription.xml, invalid XML
         raise ReferenceError(f"{fmu_path}: not an FMI 2.0 FMU that can be read: {e}") from None
+    import re
+
+    if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", md.modelName or ""):  # it names the files written
+        raise ReferenceError(f"{fmu_path}: modelName {md.modelName!r} cannot name reference files (letters, "
+                             "digits, '_', '.', '-' only, not starting with '.'): refused")
+    return md
 
 
 def _units(md) -> dict:
@@ -309,12 +335,20 @@ def _units(md) -> dict:
 
 
 def simulate(fmu_path, inputs: np.ndarray | None, opts: dict, outputs) -> np.ndarray:
-    """Run an FMU with fmpy on ``inputs`` (structured array, ``time`` first; None: no inputs)."""
+    """Run an FMU with fmpy on ``inputs`` (structured array, ``time`` first; None: no inputs), extracted
+    by the master's safe extraction into a folder it loads from (whatever TMPDIR holds) and removed
+    afterwards. Raises :class:`ReferenceError` for more than :data:`MAX_REFERENCE_STEPS` steps."""
     from fmpy import simulate_fmu
 
+    from .cosim.backends import extracted
+
+    why = _steps_problem(opts, fmu_path)
+    if why:
+        raise ReferenceError(why)
     step = opts["StepSize"] if opts["StepSize"] > 0 else 1e-3
-    return simulate_fmu(str(fmu_path), start_time=opts["StartTime"], stop_time=opts["StopTime"],
-                        output_interval=step, input=inputs, output=list(outputs), validate=False)
+    with extracted(fmu_path) as folder:
+        return simulate_fmu(folder, start_time=opts["StartTime"], stop_time=opts["StopTime"],
+                            output_interval=step, input=inputs, output=list(outputs), validate=False)
 
 
 def check_reference(fmu_path, ref_dir) -> list[CheckResult]:
@@ -334,6 +368,9 @@ def check_reference(fmu_path, ref_dir) -> list[CheckResult]:
             raise ReferenceError(f"{ref_dir}: no {md.modelName}_ref.csv (the reference of modelName "
                                  f"{md.modelName!r})")
         opts = read_opt(f["opt"])
+        why = _steps_problem(opts, f["opt"])
+        if why:
+            raise ReferenceError(why)
         reference = read_csv(f["ref"])
         inputs = read_csv(f["in"]) if f["in"].is_file() else None
         known = {v.name for v in md.modelVariables}

@@ -101,11 +101,11 @@ def fmu_interface(path: str | Path) -> Interface:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no FMU file at {path}")
+    check_archive(path)  # member names, sizes, modelIdentifier, entities (an ArchiveError is a ValueError)
     try:
         md = read_model_description(str(path), validate=False)  # reads modelDescription.xml only
     except Exception as e:  # fmpy raises plain exceptions for broken archives / XML
         raise ValueError(f"cannot read the model description of {path}: {e}") from None
-    check_archive(path)  # member names, sizes, modelIdentifier (an ArchiveError is a ValueError)
     if md.fmiVersion not in ("2.0", "3.0"):
         raise ValueError(f"{path} is an FMI {md.fmiVersion} FMU; the master runs FMI 2.0 and 3.0")
     if md.coSimulation is None:
