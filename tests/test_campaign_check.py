@@ -163,7 +163,7 @@ def campaign(fmu_paths, tmp_path_factory):
         with pytest.raises(ArchiveError) as e:
             check_archive(path)
         expected = str(e.value).split(": ", 1)[1]  # the message after the file's name
-        assert case[2].replace("\\\\", "\\") in expected, (case, expected)
+        assert case[2] in expected, (case, expected)
         for command in COMMANDS:
             r = run_case(case, command, root, fmu_dir, expected)
             r["expected"] = expected
