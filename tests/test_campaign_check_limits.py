@@ -359,3 +359,16 @@ def test_no_contract_is_loaded_by_a_path():
     for name in ("../../x", "../data/VgaActuator", "/etc/passwd"):
         with pytest.raises(KeyError, match="no contract named"):
             load(name)
+
+
+def test_the_documented_limits_are_the_code_s():
+    from vga_fmu.contract.cli import CHECK_TIMEOUT, FMU_TIMEOUT
+    from vga_fmu.fmi.archive import MAX_MEMBERS, MAX_MODEL_DESCRIPTION_BYTES, MAX_UNPACKED_BYTES
+    from vga_fmu.reference import MAX_REFERENCE_STEPS
+
+    text = (Path(__file__).resolve().parent.parent / "docs" / "contract.md").read_text()
+    assert f"`--timeout SECONDS` (default {CHECK_TIMEOUT:g} s)" in text
+    assert f"`--fmu-timeout SECONDS` (default {FMU_TIMEOUT:g} s)" in text
+    assert f"more than {MAX_REFERENCE_STEPS:,} output steps".replace(",", " ") in text
+    assert f"over {MAX_MODEL_DESCRIPTION_BYTES >> 20} MiB" in text
+    assert f"{MAX_UNPACKED_BYTES >> 30} GiB unpacked or {MAX_MEMBERS:,} members".replace(",", " ") in text
