@@ -351,6 +351,11 @@ def test_archive_check_refuses_links_double_names_big_and_doctype(tmp_path):
             archive.check_archive(_zip(tmp_path / f"{name}.fmu", members, md or MD))
     with pytest.raises(archive.ArchiveError, match="no such file"):
         archive.check_archive(tmp_path / "missing.fmu")
+    os.mkfifo(tmp_path / "fifo.fmu")  # nobody writes it: reading would wait for ever
+    (tmp_path / "zero.fmu").symlink_to("/dev/zero")  # reading would never end
+    for name in ("fifo.fmu", "zero.fmu"):
+        with pytest.raises(archive.ArchiveError, match="not a regular file"):
+            archive.check_archive(tmp_path / name)
 
 
 def test_no_contract_is_loaded_by_a_path():

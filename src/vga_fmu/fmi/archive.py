@@ -3,6 +3,7 @@
 An FMU is a zip file from anywhere. Before the master reads or unpacks one, :func:`check_archive`
 refuses, with one message naming the member or the attribute:
 
+* a path that is not a regular file (``/dev/zero``, a FIFO: nothing is read from it);
 * a member name that is absolute (``/x``, ``C:x``), holds a backslash, a NUL, or a ``..`` part, or
   repeats another member's name: it would be written outside the extraction folder, or elsewhere
   on another system;
@@ -69,6 +70,8 @@ def check_archive(path: str | os.PathLike) -> list[zipfile.ZipInfo]:
         naming ``path`` and the member or attribute refused (also for a file that is not a zip).
     """
     path = Path(path)
+    if os.path.exists(path) and not os.path.isdir(path) and not os.path.isfile(path):
+        raise ArchiveError(f"{path}: not a regular file (a device, FIFO or socket): refused, an FMU is a zip file")
     try:
         with zipfile.ZipFile(path) as z:
             infos = z.infolist()
