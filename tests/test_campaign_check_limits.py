@@ -181,6 +181,10 @@ def test_a_failing_do_step_leaves_no_temporary_files(fmu_paths, tmp_path):
     died = [x for x in out.splitlines() if "the check process was killed" in x]
     assert all(x.startswith("ERROR  behaviour.") and " while behaviour." in x for x in died), died
     assert list(scratch.iterdir()) == []
+    p = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "reference", str(fmu), "-o", "ref"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300, env=dict(os.environ, TMPDIR=str(scratch)))
+    assert p.returncode == 1 and "the run failed" in p.stderr, p.stdout + p.stderr
+    assert list(scratch.iterdir()) == []
 
 
 def _sandbox_works() -> bool:

@@ -81,7 +81,7 @@ def test_check_reference_errors_name_what_is_missing(fmu_paths, tmp_path):
     assert r.status == "error" and "no VgaActuator_ref.csv" in r.message
     (tmp_path / "x.fmu").write_text("not a zip")
     (r,) = check_reference(tmp_path / "x.fmu", tmp_path)
-    assert r.status == "error" and "not an FMI 2.0 FMU" in r.message
+    assert r.status == "error" and "not an FMU" in r.message
 
 
 def test_compare_passes_the_reference_and_fails_a_perturbed_variable(refs, tmp_path):

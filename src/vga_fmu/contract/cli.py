@@ -335,7 +335,7 @@ def _cmd_check(args) -> int:
             contract, claimed, results, seconds = check_in_child(
                 path, args.contract, args.quick, args.reference, check_timeout=check_timeout,
                 fmu_timeout=fmu_timeout, sandbox=args.sandbox)
-        except NotCheckable as e:
+        except (NotCheckable, OSError, RuntimeError) as e:  # RuntimeError: no folder to extract into (SetupError)
             r = CheckResult("fmu", "error", message=str(e), seconds=time.perf_counter() - t0)
             print(f"== {path}")
             print(format_line(r))
