@@ -225,8 +225,10 @@ def _run_child(path, contract_name, quick, reference, scratch, check_timeout, fm
             with open(os.path.join(scratch, "output.log"), "rb") as f:
                 f.seek(max(0, os.path.getsize(f.name) - 4000))
                 tail = " | ".join(f.read().decode("utf-8", "replace").strip().splitlines()[-3:])
-            how = (f"was killed by {_signal_name(proc.returncode)}" if proc.returncode < 0
-                   else f"ended with status {proc.returncode}")
+            rc = proc.returncode
+            if sandbox and 128 < rc < 128 + 65:  # bubblewrap exits 128 + N when its child died of signal N
+                rc = 128 - rc
+            how = f"was killed by {_signal_name(rc)}" if rc < 0 else f"ended with status {rc}"
             msg = f"the check process {how} while {running} ran, before it reported ({tail or 'no output'})"
         results = results + [CheckResult(running, "error", message=msg, seconds=took)]
         done = {r.name for r in results}
