@@ -250,8 +250,8 @@ def test_a_reference_of_too_many_steps_is_refused(fmu_paths, tmp_path, key, valu
 @pytest.mark.parametrize("target", ["folder", "/dev/null", "/dev/full"])
 def test_junit_onto_a_folder_or_a_device_is_refused(fmu_paths, tmp_path, target):
     path = tmp_path if target == "folder" else Path(target)
-    if target != "folder" and not path.exists():
-        pytest.skip(f"no {target} here")
+    if target != "folder" and not (path.exists() and stat.S_ISCHR(os.stat(path).st_mode)):
+        pytest.skip(f"{target} is not a device node here (something replaced it)")
     before = os.stat(path)
     rc, out, err = check([fmu_paths["Skyhook"], "--quick", "--junit", path], tmp_path)
     assert rc == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1, (out, err)
