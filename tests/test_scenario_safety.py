@@ -73,8 +73,8 @@ def test_a_file_that_is_not_a_zip_is_named_with_the_scenario(tmp_path):
     p = write(tmp_path, with_components(drive={"fmu": "Fake.fmu"}))
     (tmp_path / "Fake.fmu").write_text("not a zip")
     probs = problems(p)
-    assert len(probs) == 1 and probs[0].startswith(f"{p}: components.drive.fmu: cannot read the model description "
-                                                   f"of {tmp_path / 'Fake.fmu'}"), probs
+    assert len(probs) == 1 and probs[0].startswith(f"{p}: components.drive.fmu: {tmp_path / 'Fake.fmu'}: not an FMU "
+                                                   "(not a zip archive"), probs
 
 
 def test_override_of_a_builtin_wiring_component_names_the_scenario(tmp_path):
