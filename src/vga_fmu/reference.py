@@ -369,10 +369,22 @@ def compare_files(result_csv, ref_csv, opt=None, rel_tol=None, abs_tol=None) -> 
 def _model(fmu_path):
     from fmpy import read_model_description
 
+    from .fmi.archive import ArchiveError, check_archive
+
     try:
-        return read_model_description(str(fmu_path))
+        check_archive(fmu_path)  # the master's archive check, before fmpy reads anything of it
+    except ArchiveError as e:
+        raise ReferenceError(str(e)) from None
+    try:
+        md = read_model_description(str(fmu_path))
     except Exception as e:  # not a zip, no modelDescription.xml, invalid XML
         raise ReferenceError(f"{fmu_path}: not an FMI 2.0 FMU that can be read: {e}") from None
+    import re
+
+    if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", md.modelName or ""):  # it names the files written
+        raise ReferenceError(f"{fmu_path}: modelName {md.modelName!r} cannot name reference files (letters, "
+                             "digits, '_', '.', '-' only, not starting with '.'): refused")
+    return md
 
 
 def _units(md) -> dict:
@@ -381,29 +393,18 @@ def _units(md) -> dict:
 
 
 def simulate(fmu_path, inputs: np.ndarray | None, opts: dict, outputs) -> np.ndarray:
-    """Run an FMU with fmpy on ``inputs`` (structured array, ``time`` first; None: no inputs)."""
+    """Run an FMU with fmpy on ``inputs`` (structured array, ``time`` first; None: no inputs), extracted
+    by the master's safe extraction into a folder it loads from (whatever TMPDIR holds) and removed
+    afterwards. Raises :class:`ReferenceError` for options :func:`check_opts` refuses."""
     from fmpy import simulate_fmu
 
-    import shutil
-    import tempfile
-
-    from fmpy import extract
+    from .cosim.backends import extracted
 
     check_opts(opts, "the reference options")  # never a silent default step, never an endless run
-    step = opts["StepSize"]
-    # extracted here, not by simulate_fmu: its folder is removed when the FMU fails too (fmpy removes
-    # its own only after a run that returned)
-    where = Path(fmu_path)
-    tmp = None
-    try:
-        if not (where / "modelDescription.xml").is_file():
-            tmp = tempfile.mkdtemp(prefix="vga-fmu-reference-")
-            where = Path(extract(str(fmu_path), unzipdir=tmp))
-        return simulate_fmu(str(where), start_time=opts["StartTime"], stop_time=opts["StopTime"],
-                            output_interval=step, input=inputs, output=list(outputs), validate=False)
-    finally:
-        if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
+    with extracted(fmu_path) as folder:
+        return simulate_fmu(folder, start_time=opts["StartTime"], stop_time=opts["StopTime"],
+                            output_interval=opts["StepSize"], input=inputs, output=list(outputs),
+                            validate=False)
 
 
 def check_reference(fmu_path, ref_dir) -> list[CheckResult]:
@@ -427,7 +428,7 @@ def check_reference(fmu_path, ref_dir) -> list[CheckResult]:
         if len(reference.dtype.names) < 2:
             raise ReferenceError(f"{f['ref']}: holds no variable besides {reference.dtype.names[0]}: it "
                                  f"compares nothing")
-        inputs = read_csv(f["in"], finite=True) if f["in"].exists() else None
+        inputs = read_csv(f["in"], finite=True) if f["in"].is_file() else None
         known = {v.name for v in md.modelVariables}
         bad = [n for n in reference.dtype.names[1:] if n not in known]
         if inputs is not None:
