@@ -230,7 +230,7 @@ def test_the_sandbox_keeps_the_fmu_in_its_folder_and_off_the_network(fmu_paths, 
 @pytest.mark.campaign
 @pytest.mark.parametrize("key, value", [("StepSize", "1e-300"), ("StopTime", "1e9")])
 def test_a_reference_of_too_many_steps_is_refused(fmu_paths, tmp_path, key, value):
-    from vga_fmu.reference import MAX_REFERENCE_STEPS
+    from vga_fmu.reference import MAX_STEPS
 
     fmu = fmu_paths["Skyhook"]
     p = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "reference", str(fmu), "-o", "ref"], cwd=tmp_path,
@@ -242,7 +242,7 @@ def test_a_reference_of_too_many_steps_is_refused(fmu_paths, tmp_path, key, valu
     rc, out, err = check([fmu, "--quick", "--reference", tmp_path / "ref", "--timeout", "120"], tmp_path)
     assert rc == 1, out + err
     line = next(x for x in out.splitlines() if x.startswith("ERROR  reference"))
-    assert f"more than the {MAX_REFERENCE_STEPS}" in line and "timed out" not in line, line
+    assert f"more than the {MAX_STEPS:,}" in line and "timed out" not in line, line
 
 
 # --- the JUnit target ---------------------------------------------------------------------------------
@@ -373,7 +373,7 @@ def test_no_contract_is_loaded_by_a_path():
 def test_the_documented_limits_are_the_code_s():
     from vga_fmu.contract.cli import CHECK_TIMEOUT, FMU_TIMEOUT
     from vga_fmu.fmi.archive import MAX_MEMBERS, MAX_MODEL_DESCRIPTION_BYTES, MAX_UNPACKED_BYTES
-    from vga_fmu.reference import MAX_REFERENCE_STEPS
+    from vga_fmu.reference import MAX_STEPS
 
     text = (Path(__file__).resolve().parent.parent / "docs" / "contract.md").read_text()
     assert f"`--timeout SECONDS` (default {CHECK_TIMEOUT:g} s)" in text
