@@ -9,6 +9,12 @@ import sys
 def _cmd_build(args) -> int:
     from .fmi.build import main as build_main
 
+    if args.standalone:
+        from .fmi.standalone import main as standalone_main
+
+        return standalone_main(list(args.names) + ["--out", args.out, "--fmi", args.fmi]
+                               + (["--force"] if args.force else []))
+
     argv = list(args.names) + ["--out", args.out, "--fmi", args.fmi] + (["--force"] if args.force else [])
     return build_main(argv)
 
@@ -24,6 +30,8 @@ def make_parser() -> argparse.ArgumentParser:
     b.add_argument("-o", "--out", default="fmus", help="output folder (default: fmus)")
     b.add_argument("-f", "--force", action="store_true", help="rebuild even if up to date")
     b.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version: 2 (default) or 3 (into OUT/fmi3)")
+    b.add_argument("--standalone", action="store_true",
+                   help="FMUs that carry their own Python runtime, for hosts without Python (into OUT/standalone)")
     b.set_defaults(func=_cmd_build)
     from .cosim.cli import add_parser as add_cosim  # run, validate, info
 

@@ -1,0 +1,292 @@
+"""Standalone FMUs (``vga-fmu build --standalone``): FMUs that carry their own Python runtime.
+
+Tested as a vehicle tool would use them: a plain C host (tests/c_host/multi_host.c) in a mount
+namespace that hides every Python install, libpython and virtual environment of the machine,
+with an empty environment; results compared with the ordinary build stepped by fmpy on the
+same inputs. Also in a Python host (fmpy in this interpreter: the FMU must use it, never start
+its own), fmpy validation, ``vga-fmu check``, size and reproducibility. The loader's refusals
+(no runtime, no standard library) are fast tests of the compiled loader alone.
+"""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).parent
+MULTI_HOST_C = HERE / "c_host" / "multi_host.c"
+ROOT = HERE.parent
+H, N, FREQ = 1e-3, 300, 10.0
+#: per FMU: inputs as (name, offset, amplitude of the sine at FREQ) - the Fig. 11 force reference
+INPUTS = {
+    "VgaActuator": [("F_ref", 350 * 9.81, 200.0), ("alpha", 0.0, 0.0)],
+    "FullCar": [(f"F_act_{c}", 3433.5, 150.0) for c in ("FL", "FR", "RL", "RR")]
+    + [(f"z_r_{c}", 0.0, 0.005) for c in ("FL", "FR", "RL", "RR")] + [("a_x", 0.0, 0.0), ("a_y", 0.0, 0.0)],
+    "FullCarController": [("v_z", 0.0, 0.1), ("pitch_rate", 0.0, 0.05), ("roll_rate", 0.0, 0.05)]
+    + [(f"travel_{c}", 0.0, 0.01) for c in ("FL", "FR", "RL", "RR")] + [("a_x", 0.0, 0.0), ("a_y", 0.0, 0.0)],
+}
+
+linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="standalone FMUs are Linux x86_64")
+
+
+def c_compiler():
+    for cc in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if cc and shutil.which(cc):
+            return shutil.which(cc)
+    return None
+
+
+@pytest.fixture(scope="module")
+def multi_host(tmp_path_factory):
+    cc = c_compiler()
+    if cc is None:
+        pytest.skip("no C compiler")
+    exe = tmp_path_factory.mktemp("chost") / "multi_host"
+    r = subprocess.run([cc, "-O1", "-Wall", "-o", str(exe), str(MULTI_HOST_C), "-ldl", "-lm"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return exe
+
+
+# ---------------------------------------------------------------- the loader alone (fast)
+
+@pytest.fixture(scope="module")
+def loader(tmp_path_factory):
+    from vga_fmu.fmi.standalone import StandaloneError, compile_loader
+
+    try:
+        return compile_loader(tmp_path_factory.mktemp("loader") / "Model.so")
+    except StandaloneError as e:
+        pytest.skip(str(e))
+
+
+def _fake_fmu(tmp_path, loader, runtime: bool):
+    """An FMU folder with the loader as its binary; a runtime folder with libpython but no stdlib."""
+    from vga_fmu.fmi.standalone import libpython
+
+    binary = tmp_path / "binaries" / "linux64" / "Model.so"
+    binary.parent.mkdir(parents=True)
+    shutil.copyfile(loader, binary)
+    res = tmp_path / "resources"
+    res.mkdir()
+    if runtime:
+        lib = res / "python-runtime" / "lib"
+        (lib / f"python{sys.version_info.major}.{sys.version_info.minor}").mkdir(parents=True)
+        os.symlink(libpython(), lib / libpython().name)
+    return binary, res
+
+
+@linux_only
+@pytest.mark.parametrize("runtime, reason", [(False, "cannot find the FMU's resources folder with its Python runtime"),
+                                             (True, "standard library is missing")])
+def test_loader_refuses_with_a_logged_reason_and_the_host_lives(tmp_path, loader, multi_host, runtime, reason):
+    binary, res = _fake_fmu(tmp_path, loader, runtime)
+    env = {"PATH": "/usr/bin:/bin", "PYTHONHOME": "/nonexistent"}  # never read by the loader
+    r = subprocess.run([str(multi_host), "0.001", "1", "1", "1", str(binary), "guid", res.as_uri(), "0:0:0", "1"],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 4, (r.returncode, r.stderr)  # fmi2Instantiate returned NULL; no exit(1), no abort
+    assert reason in r.stderr and "fmi2Instantiate returned NULL" in r.stderr, r.stderr
+
+
+@linux_only
+def test_loader_exports_every_fmi2_function_of_pythonfmus_wrapper(loader):
+    import pythonfmu
+
+    wrapper = next(Path(pythonfmu.__file__).parent.glob("resources/binaries/linux64/*.so"))
+
+    def exported(p):
+        out = subprocess.run(["nm", "-D", "--defined-only", str(p)], capture_output=True, text=True).stdout
+        return {line.split()[-1] for line in out.splitlines() if line.split()[-1].startswith("fmi2")}
+
+    if not shutil.which("nm"):
+        pytest.skip("no nm")
+    assert exported(loader) == exported(wrapper) and len(exported(loader)) > 30
+    undefined = subprocess.run(["nm", "-D", "--undefined-only", str(loader)], capture_output=True, text=True).stdout
+    assert "Py" not in undefined  # links no libpython: resolves it at run time
+
+
+# ---------------------------------------------------------------- built FMUs (slow)
+
+@pytest.fixture(scope="module")
+def standalone(tmp_path_factory):
+    """The standalone VgaActuator, FullCar and FullCarController, made from the session's fmus/."""
+    from vga_fmu.fmi.standalone import StandaloneError, build_all
+
+    out = tmp_path_factory.mktemp("standalone")
+    try:
+        paths = build_all(out, list(INPUTS), progress=lambda _m: None, ordinary_dir=ROOT / "fmus")
+    except StandaloneError as e:
+        pytest.skip(str(e))
+    return dict(zip(INPUTS, paths))
+
+
+def _spec(fmu: Path, folder: Path):
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outs = [v.name for v in md.modelVariables if v.causality == "output"]
+    if not folder.exists():
+        with zipfile.ZipFile(fmu) as z:
+            z.extractall(folder)
+    binary = folder / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    inputs = ",".join(f"{vr[n]}:{o!r}:{a!r}" for n, o, a in INPUTS[md.modelName])
+    return [str(binary), md.guid, (folder / "resources").as_uri(), inputs, ",".join(str(vr[o]) for o in outs)]
+
+
+def reference(fmu: Path) -> list[list[float]]:
+    """The ordinary FMU stepped by fmpy with the inputs of INPUTS: per point, the outputs before the step."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outs = [vr[v.name] for v in md.modelVariables if v.causality == "output"]
+    ins = [(vr[n], o, a) for n, o, a in INPUTS[md.modelName]]
+    s = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)), modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName="ref")
+    s.instantiate()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    rows = []
+    for k in range(N):
+        t = k * H
+        sn = math.sin(2.0 * math.pi * FREQ * t)
+        s.setReal([v for v, _, _ in ins], [o + a * sn for _, o, a in ins])
+        rows.append(s.getReal(outs))
+        s.doStep(t, H)
+    s.terminate()
+    s.freeInstance()
+    return rows
+
+
+def no_python(argv: list[str]) -> list[str]:
+    """``argv`` run with ``env -i`` in a mount namespace where every Python install, libpython and venv
+    of this machine is hidden (empty tmpfs over folders, /dev/null over files)."""
+    dirs = {"/root/.pyenv", sys.base_prefix, sys.prefix, str(Path(sys.executable).parent)}
+    dirs |= set(glob.glob("/usr/lib/python3*")) | set(glob.glob("/usr/local/lib/python3*"))
+    dirs |= {str(Path(p).parent) for p in glob.glob("/work/**/pyvenv.cfg", recursive=True)
+             if p.count("/") <= 6}
+    files = set(glob.glob("/usr/lib/*/libpython*")) | set(glob.glob("/usr/lib/libpython*")) \
+        | set(glob.glob("/usr/bin/python*")) | set(glob.glob("/usr/local/bin/python*"))
+    dirs = sorted(os.path.realpath(d) for d in dirs if os.path.isdir(d))
+    dirs = [d for k, d in enumerate(dirs) if d not in ("/", "/usr", "/usr/local")
+            and not any(d.startswith(e + "/") or d == e for e in dirs[:k])]  # once, outermost first
+    script = "set -e\n" + "".join(f"mount -t tmpfs none '{d}'\n" for d in dirs) \
+        + "".join(f"mount --bind /dev/null '{f}'\n" for f in sorted({os.path.realpath(f) for f in files})
+                  if os.path.isfile(f) and not any(f.startswith(d + "/") for d in dirs)) \
+        + "for p in python3 python3.11 python; do ! command -v $p >/dev/null 2>&1 || ! $p -c 1 2>/dev/null " \
+          "|| { echo \"a Python is still visible: $p\" >&2; exit 97; }; done\n" \
+        + 'exec env -i "$@"\n'
+    return ["unshare", "-m", "sh", "-c", script, "sh", *argv]
+
+
+@pytest.fixture(scope="module")
+def namespace_ok():
+    if os.geteuid() != 0 or not shutil.which("unshare"):
+        pytest.skip("the no-Python host needs root and unshare (a mount namespace)")
+    r = subprocess.run(no_python(["/bin/true"]), capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"cannot make a mount namespace here: {r.stderr.strip()}")
+
+
+def _run_c(multi_host, specs, cycles=2):
+    argv = [str(multi_host), repr(H), str(N), repr(FREQ), str(cycles)] + [a for s in specs for a in s]
+    return subprocess.run(no_python(argv), capture_output=True, text=True, timeout=600)
+
+
+def _rows(stdout: str) -> dict:
+    rows: dict = {}
+    for line in stdout.splitlines():
+        c, i, *vals = line.split()
+        rows.setdefault((int(c), int(i)), []).append([float(v) for v in vals[1:]])
+    return rows
+
+
+def _assert_close(got, ref, what):
+    assert len(got) == len(ref) == N, what
+    worst = max(abs(a - b) / max(1.0, abs(b)) for g, r in zip(got, ref) for a, b in zip(g, r))
+    assert worst <= 1e-12, f"{what}: largest relative difference {worst:g}"
+
+
+@pytest.mark.e2e
+@linux_only
+def test_vga_actuator_and_full_car_side_by_side_in_a_c_host_with_no_python(standalone, multi_host, namespace_ok,
+                                                                              tmp_path):
+    specs = [_spec(standalone[n], tmp_path / n) for n in ("VgaActuator", "FullCar")]
+    r = _run_c(multi_host, specs, cycles=2)  # instantiate, free, instantiate again
+    assert r.returncode == 0, r.stderr[-3000:]
+    rows = _rows(r.stdout)
+    for i, name in enumerate(("VgaActuator", "FullCar")):
+        ref = reference(ROOT / "fmus" / f"{name}.fmu")
+        for cycle in (0, 1):
+            _assert_close(rows[(cycle, i)], ref, f"{name} cycle {cycle}")
+
+
+@pytest.mark.e2e
+@linux_only
+def test_four_actuators_full_car_and_controller_in_one_c_process_with_no_python(standalone, multi_host, namespace_ok,
+                                                                                 tmp_path):
+    names = ["VgaActuator"] * 4 + ["FullCar", "FullCarController"]
+    specs = [_spec(standalone[n], tmp_path / n) for n in names]
+    r = _run_c(multi_host, specs, cycles=2)
+    assert r.returncode == 0, r.stderr[-3000:]
+    rows = _rows(r.stdout)
+    refs = {n: reference(ROOT / "fmus" / f"{n}.fmu") for n in set(names)}
+    for i, n in enumerate(names):
+        for cycle in (0, 1):
+            _assert_close(rows[(cycle, i)], refs[n], f"{n} #{i} cycle {cycle}")
+
+
+@pytest.mark.e2e
+@linux_only
+def test_in_a_python_host_it_runs_in_that_interpreter(standalone):
+    """fmpy in a fresh process: the same numbers as the ordinary build, and the FMU's own libpython is
+    never loaded (no second interpreter)."""
+    code = f"""
+import sys, math
+sys.path.insert(0, {str(HERE)!r})
+from test_standalone import reference
+ref = reference(__import__("pathlib").Path({str(ROOT / 'fmus' / 'VgaActuator.fmu')!r}))
+got = reference(__import__("pathlib").Path({str(standalone['VgaActuator'])!r}))
+maps = open("/proc/self/maps").read()
+print(max(abs(a - b) for g, r in zip(got, ref) for a, b in zip(g, r)))
+print(sum("python-runtime/lib/libpython" in line for line in maps.splitlines()))
+print(sum("python-runtime/lib/pythonfmu-export.so" in line for line in maps.splitlines()) > 0)
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert r.returncode == 0, r.stderr[-3000:]
+    diff, own_libpython, wrapper = r.stdout.split()[-3:]
+    assert float(diff) == 0.0
+    assert own_libpython == "0"  # the host's interpreter ran it
+    assert wrapper == "True"  # through the loader and pythonfmu's wrapper
+
+
+@pytest.mark.e2e
+@linux_only
+def test_standalone_fmus_validate_check_weigh_and_build_reproducibly(standalone, tmp_path):
+    from fmpy.validation import validate_fmu
+
+    from vga_fmu.fmi.standalone import MAX_BYTES, build_all
+
+    for name, p in standalone.items():
+        assert validate_fmu(str(p)) == [], name
+        assert p.stat().st_size <= MAX_BYTES, (name, p.stat().st_size)
+        with zipfile.ZipFile(p) as z:
+            names = z.namelist()
+        assert not any(n.startswith("binaries/win64/") for n in names)
+        assert f"resources/python-runtime/lib/libpython{sys.version_info.major}.{sys.version_info.minor}.so.1.0" in names
+    r = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "check", str(standalone["VgaActuator"])],
+                       capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    again = build_all(tmp_path / "again", ["VgaActuator"], progress=lambda _m: None, ordinary_dir=ROOT / "fmus")[0]
+    assert again.read_bytes() == standalone["VgaActuator"].read_bytes()
