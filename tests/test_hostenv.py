@@ -1,8 +1,9 @@
-"""vga-fmu host-env: the environment a host without its own Python needs, printed and checked.
+"""vga-fmu host-env: what each kind of host needs, printed and checked.
 
-The printed shell lines are taken as a user takes them (pasted into a shell that starts the C
-host, tests/c_host/host.c), and ``--check`` loads VgaActuator.fmu through that C host with only
-them; without them the same host fails to load it (the lines are what makes it work).
+The printed launcher line is taken as a user takes it (the tool's command put in for ``TOOL``:
+here the C host, tests/c_host/host.c), and ``--check`` loads VgaActuator.fmu through that C host
+with only its variables; without them the same host fails to load it (the line is what makes it
+work). Nothing is printed to be exported.
 """
 
 import subprocess
@@ -14,7 +15,8 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from vga_fmu.hostenv import c_compiler, check_c_host, host_environment, interpreter_facts, report, shell_lines
+from vga_fmu.hostenv import (c_compiler, check_c_host, environment_warnings, host_environment, interpreter_facts,
+                             launcher_line, report)
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -37,9 +39,24 @@ def test_facts_and_lines_of_this_interpreter():
     env = host_environment(f)
     assert env["LD_PRELOAD"] == f["libpython"] and env["PYTHONHOME"] == sys.base_prefix
     assert ("PYTHONPATH" in env) == f["venv"]
-    lines = report(f)
-    assert [ln for ln in lines if ln.startswith("export ")] == shell_lines(env)
+    lines = report(f, environ={})
+    assert [ln for ln in lines if not ln.startswith("#")] == [launcher_line(env)]
+    assert not any(ln.startswith("export ") for ln in lines)  # set in the tool's launcher only
     assert any("pythonfmu in this interpreter" in ln for ln in lines)
+    assert any(ln.startswith("# standalone FMUs") and "needs nothing" in ln for ln in lines)
+    assert any("embeds its own Python" in ln and "nothing" in ln for ln in lines)
+    assert not any("WARNING" in ln for ln in lines)
+
+
+def test_environment_warnings_name_a_wrong_pythonhome_and_an_exported_preload(tmp_path):
+    f = {"version": "%d.%d.%d" % sys.version_info[:3]}
+    assert environment_warnings(f, {}) == []
+    assert environment_warnings(f, {"PYTHONHOME": sys.base_prefix}) == []  # this version's stdlib is there
+    (w,) = environment_warnings(f, {"PYTHONHOME": str(tmp_path)})
+    assert str(tmp_path) in w and "exit 1" in w and "standalone FMUs ignore it" in w
+    (w,) = environment_warnings(f, {"LD_PRELOAD": "/x/libpython3.11.so.1.0"})
+    assert "launcher only" in w
+    assert environment_warnings(f, {"LD_PRELOAD": "/x/libfoo.so"}) == []
 
 
 def test_the_printed_lines_load_an_fmu_through_the_c_host(fmu_paths, tmp_path):
@@ -60,9 +77,9 @@ def test_the_printed_lines_load_an_fmu_through_the_c_host(fmu_paths, tmp_path):
     out = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "host-env"], capture_output=True, text=True,
                          cwd=tmp_path)
     assert out.returncode == 0, out.stderr
-    exports = [ln for ln in out.stdout.splitlines() if ln.startswith("export ")]
-    assert {ln.split("=")[0] for ln in exports} >= {"export LD_PRELOAD", "export PYTHONHOME"}
-    script = "\n".join(exports + ['exec "$@"'])
+    (line,) = [ln for ln in out.stdout.splitlines() if ln.startswith("env ")]
+    assert line.endswith(" TOOL") and "LD_PRELOAD=" in line and "PYTHONHOME=" in line
+    script = "exec " + line[: -len("TOOL")] + '"$@"'
     clean = {"PATH": "/usr/bin:/bin"}
     with_lines = subprocess.run(["sh", "-c", script, "sh", *args], capture_output=True, text=True, env=clean,
                                 timeout=120)
@@ -105,7 +122,7 @@ def test_cli_host_env_check(fmu_paths, capsys):
     fmu = fmu_paths["VgaActuator"]
     assert main(["host-env", "--check", "--fmu", str(fmu)]) == 0
     text = capsys.readouterr().out
-    assert "export LD_PRELOAD=" in text and "PASS" in text and "3 passed" in text
+    assert "env LD_PRELOAD=" in text and "PASS" in text and "3 passed" in text
 
 
 def test_an_interpreter_that_cannot_answer(tmp_path, capsys):

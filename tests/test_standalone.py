@@ -290,3 +290,15 @@ def test_standalone_fmus_validate_check_weigh_and_build_reproducibly(standalone,
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
     again = build_all(tmp_path / "again", ["VgaActuator"], progress=lambda _m: None, ordinary_dir=ROOT / "fmus")[0]
     assert again.read_bytes() == standalone["VgaActuator"].read_bytes()
+
+
+@pytest.mark.e2e
+@linux_only
+def test_host_env_check_of_a_standalone_fmu_needs_no_variable(standalone):
+    from vga_fmu.hostenv import c_compiler, check_c_host, is_standalone
+
+    if c_compiler() is None:
+        pytest.skip("no C compiler")
+    assert is_standalone(standalone["VgaActuator"]) and not is_standalone(ROOT / "fmus" / "VgaActuator.fmu")
+    results = check_c_host({}, standalone["VgaActuator"], steps=30)  # PATH=/usr/bin:/bin and nothing else
+    assert [r.status for r in results] == ["pass"] * 3, results

@@ -1,19 +1,30 @@
-"""What a host without its own Python needs to load these FMUs: ``vga-fmu host-env``.
+"""What each kind of host needs to load these FMUs: ``vga-fmu host-env``.
 
-The FMUs are pythonfmu FMUs: their binary (``binaries/linux64/<Name>.so``) embeds a
-Python interpreter but neither links nor opens libpython, so a host that is not a
-Python program (Simulink, CarMaker, a C tool) must give its process libpython's
-symbols and tell the interpreter where its standard library is
-(docs/vehicle-integration.md, section 1). Everything else the FMUs run is bundled in
-their ``resources/`` (the ``vga_fmu`` package and pythonfmu's Python part; the model
-code imports only the standard library), so the interpreter needs neither pythonfmu
-nor numpy of its own.
+Three kinds of host (docs/vehicle-integration.md, section 1):
+
+- **standalone FMUs** (``vga-fmu build --standalone``) need nothing: each carries its
+  own libpython and standard library and a loader that starts them isolated from
+  the host's environment (or uses the interpreter already in the process);
+- **a tool that embeds its own Python** (3.10 or later; fmpy, a Python-scripted tool)
+  needs nothing either: the FMUs run in that interpreter;
+- **ordinary FMUs in a host without Python** (Simulink, CarMaker, a C tool): their
+  binary is pythonfmu's, which embeds a Python interpreter but neither links nor
+  opens libpython, so the tool's process must be given libpython's symbols
+  (``LD_PRELOAD``) and, where the interpreter would find another Python's standard
+  library, ``PYTHONHOME``. Set them in the tool's launcher only (``env LD_PRELOAD=...
+  tool``), never exported from a shell: an exported ``LD_PRELOAD`` of libpython 3.11
+  turns every other Python started from that shell into 3.11 and overrides a tool's
+  own embedded Python. Everything else the FMUs run is bundled in their ``resources/``
+  (the ``vga_fmu`` package and pythonfmu's Python part; the model code imports only
+  the standard library), so the interpreter needs neither pythonfmu nor numpy.
 
 :func:`interpreter_facts` reads what matters of one interpreter (this one, or
-another by its path), :func:`host_environment` turns it into the variables a host's
-process needs, :func:`shell_lines` into lines to paste, and :func:`check_c_host` loads
-``VgaActuator.fmu`` through the project's C host (``tests/c_host/host.c``, a complete
-FMI 2.0 co-simulation host) in a clean environment holding only those variables and
+another by its path), :func:`host_environment` turns it into the variables an ordinary
+FMU's host process needs, :func:`launcher_line` into the line that starts a tool with
+them, :func:`environment_warnings` says what in the current environment would break a
+host, and :func:`check_c_host` loads ``VgaActuator.fmu`` (ordinary or standalone) through
+the project's C host (``tests/c_host/host.c``, a complete FMI 2.0 co-simulation host) in
+a clean environment holding only those variables (none for a standalone FMU) and
 compares its force with the in-process library.
 """
 
@@ -117,10 +128,43 @@ def shell_lines(env: dict, windows: bool = False) -> list[str]:
     return [f"export {k}={shlex.quote(v)}" for k, v in env.items()]
 
 
-def report(facts: dict) -> list[str]:
-    """The human-readable lines of ``vga-fmu host-env`` (comments, then the shell lines)."""
+def launcher_line(env: dict, windows: bool = False) -> str:
+    """The line that starts a tool with ``env`` for its process only (``TOOL`` stands for the tool's
+    command); cmd.exe: the ``set`` lines of a launcher ``.bat`` file, then ``TOOL``."""
+    if windows:
+        return " & ".join(shell_lines(env, windows=True) + ["TOOL"])
+    return "env " + " ".join(f"{k}={shlex.quote(v)}" for k, v in env.items()) + " TOOL"
+
+
+def environment_warnings(facts: dict, environ=None) -> list[str]:
+    """What in ``environ`` (default: this process's) would break a host of ordinary FMUs or other Pythons."""
+    environ = os.environ if environ is None else environ
+    out = []
+    ver = ".".join(facts["version"].split(".")[:2])
+    home = environ.get("PYTHONHOME")
+    if home:
+        stdlib = Path(home.split(os.pathsep)[0]) / "lib" / f"python{ver}"
+        if not (stdlib / "encodings" / "__init__.py").is_file():
+            out.append(f"PYTHONHOME={home} holds no Python {ver} standard library ({stdlib}/encodings): a host "
+                       "process that starts an ordinary FMU's interpreter with it ends with exit 1 ('No module "
+                       "named encodings'); unset it (standalone FMUs ignore it)")
+    pre = environ.get("LD_PRELOAD", "")
+    if "libpython" in pre:
+        out.append(f"LD_PRELOAD={pre} is exported: every Python started from this environment loads that "
+                   "libpython (python3.12 reports 3.11); set it in the tool's launcher only")
+    return out
+
+
+def report(facts: dict, environ=None) -> list[str]:
+    """The human-readable lines of ``vga-fmu host-env`` (comments, then the launcher line)."""
     v = tuple(int(x) for x in facts["version"].split(".")[:2])
-    lines = [f"# interpreter: {facts['executable']} (Python {facts['version']}"
+    windows = facts["platform"].startswith("win")
+    lines = ["# standalone FMUs (vga-fmu build --standalone, Linux x86_64): the host needs nothing - copy the "
+             "file, load it",
+             "# a tool that embeds its own Python (3.10 or later): nothing - the FMUs run in that interpreter",
+             "# ordinary FMUs in a tool without Python: start the tool with the line below (its process only; "
+             "never export these variables)",
+             f"# interpreter: {facts['executable']} (Python {facts['version']}"
              + (f", a virtual environment of {facts['base_prefix']})" if facts["venv"] else ")")]
     if v < MIN_PYTHON:
         lines.append(f"# WARNING: the FMU binaries need Python >= {MIN_PYTHON[0]}.{MIN_PYTHON[1]}")
@@ -129,15 +173,25 @@ def report(facts: dict) -> list[str]:
                  f"{facts['numpy'] or 'not installed'} (neither is needed: each FMU bundles pythonfmu's "
                  "Python part and vga_fmu in resources/, and its model code imports only the standard library)")
     env = host_environment(facts)
-    windows = facts["platform"].startswith("win")
-    lines.append("# set these in the environment the host tool is started from"
-                 + (" (PYTHONPATH only for packages of this venv that your own Python code in the host uses; "
-                    "these FMUs need none):" if "PYTHONPATH" in env else ":"))
-    lines += shell_lines(env, windows)
+    if "PYTHONPATH" in env:
+        lines.append("# PYTHONPATH only for packages of this venv that your own Python code in the tool uses; "
+                     "these FMUs need none")
+    lines.append(launcher_line(env, windows))
     if not windows:
-        lines.append("# without LD_PRELOAD: dlopen fails with 'undefined symbol: _Py_NoneStruct'; without "
-                     "PYTHONHOME: fmi2Instantiate returns NULL ('No module named ...')")
+        lines.append("# without LD_PRELOAD: dlopen fails with 'undefined symbol: _Py_NoneStruct'. PYTHONHOME: "
+                     "without it the interpreter takes the standard library of the first python3 on the tool's "
+                     "PATH, else its own build prefix; a Debian or pyenv libpython works without it unless "
+                     "another python3 comes first on PATH (then fmi2Instantiate returns NULL)")
+    lines += [f"# WARNING: {w}" for w in environment_warnings(facts, environ)]
     return lines
+
+
+def is_standalone(fmu) -> bool:
+    """True if ``fmu`` carries its own Python runtime (``vga-fmu build --standalone``)."""
+    from .fmi.standalone import RUNTIME
+
+    with zipfile.ZipFile(fmu) as z:
+        return any(n.startswith(f"resources/{RUNTIME}/") for n in z.namelist())
 
 
 def _host_c() -> Path | None:
@@ -205,7 +259,8 @@ def check_c_host(env: dict, fmu, *, steps: int = 50, step: float = 1e-3, rtol: f
                                        message=(run.stderr.strip() or "no message")[-500:], seconds=seconds))
             return results
         results.append(CheckResult("host_env.load", "pass", value=f"exit 0, {steps} steps",
-                                   message=f"{fmu} in a clean environment with {', '.join(env)}",
+                                   message=f"{fmu} in a clean environment with "
+                                           f"{', '.join(env) or 'nothing (PATH only)'}",
                                    seconds=seconds))
         act = Coupled(Actuator(), 2)  # the FMU's coupling, in this process
         worst = 0.0
@@ -237,7 +292,7 @@ def cmd_host_env(args) -> int:
 
         fmu = Path(build_all(Path(args.fmu_dir), ["VgaActuator"], progress=lambda m: print(m, file=sys.stderr))[0])
     t0 = time.perf_counter()
-    results = check_c_host(host_environment(facts), fmu)
+    results = check_c_host({} if is_standalone(fmu) else host_environment(facts), fmu)
     for r in results:
         print(format_line(r))
     print(summary_line(results, time.perf_counter() - t0))
@@ -246,11 +301,13 @@ def cmd_host_env(args) -> int:
 
 def add_parser(sub) -> None:
     """Add ``host-env`` to the ``vga-fmu`` subcommands."""
-    p = sub.add_parser("host-env", help="print the environment a host without its own Python (Simulink, "
-                                        "CarMaker, a C tool) needs to load these FMUs; --check loads one")
+    p = sub.add_parser("host-env", help="print what each kind of host (standalone FMUs, a tool with its own "
+                                        "Python, a C tool such as Simulink or CarMaker) needs to load these "
+                                        "FMUs; --check loads one")
     p.add_argument("--python", default=None, help="the interpreter the host should use (default: this one)")
     p.add_argument("--check", action="store_true",
-                   help="load VgaActuator.fmu through the C host (tests/c_host/host.c) with that environment")
+                   help="load VgaActuator.fmu through the C host (tests/c_host/host.c) with that environment "
+                        "(a standalone one with none)")
     p.add_argument("--fmu", default=None, help="the VgaActuator.fmu to check (default: built in --fmu-dir)")
     p.add_argument("--fmu-dir", default="fmus", help="folder of the built FMUs (default: fmus)")
     p.set_defaults(func=cmd_host_env)
