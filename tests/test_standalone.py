@@ -302,3 +302,16 @@ def test_host_env_check_of_a_standalone_fmu_needs_no_variable(standalone):
     assert is_standalone(standalone["VgaActuator"]) and not is_standalone(ROOT / "fmus" / "VgaActuator.fmu")
     results = check_c_host({}, standalone["VgaActuator"], steps=30)  # PATH=/usr/bin:/bin and nothing else
     assert [r.status for r in results] == ["pass"] * 3, results
+
+
+@pytest.mark.e2e
+@linux_only
+def test_a_folder_with_escaped_characters_in_its_uri_is_found(standalone, multi_host, namespace_ok, tmp_path):
+    """pythonfmu 0.7's wrapper decodes only %20 and crashes on any other escape; the loader hands it the
+    decoded path, so a standalone FMU extracted under such a folder runs."""
+    folder = tmp_path / "Jos\u00e9 100% #1" / "VgaActuator"
+    spec = _spec(standalone["VgaActuator"], folder)
+    assert "%C3%A9" in spec[2] and "%25" in spec[2] and "%23" in spec[2]
+    r = _run_c(multi_host, [spec], cycles=1)
+    assert r.returncode == 0, r.stderr[-3000:]
+    _assert_close(_rows(r.stdout)[(0, 0)], reference(ROOT / "fmus" / "VgaActuator.fmu"), "escaped folder")

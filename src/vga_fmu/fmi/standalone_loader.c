@@ -19,6 +19,8 @@
  *    imported, no bytecode is written, no signal handler is installed. The
  *    main thread state is then released, as pythonfmu expects of an
  *    interpreter it did not start.
+ * The resource URI is handed to the wrapper decoded (pythonfmu 0.7 decodes "%20" only and
+ * crashes on a folder whose path holds another escaped character).
  * Everything that can be checked before the interpreter starts (the runtime
  * files, the library's version, a libpython of another version already loaded
  * but not initialised) is checked; on failure the reason goes to the host's
@@ -400,6 +402,14 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type type, fmi
     }
     pthread_mutex_unlock(&lock);
     if (!ok) return NULL;
+    /* pythonfmu 0.7's wrapper strips "file://" and decodes "%20" only: a resources folder whose path
+     * holds another escaped character (an accented letter, '%', '#') is not found and the wrapper calls
+     * through a null class (a crash). Hand it the decoded path behind "file://", which it reads as is. */
+    static __thread char uri[4096 + 8];
+    if (uri_to_path(resourceLocation, res, sizeof res) && !strstr(res, "%20")) {
+        snprintf(uri, sizeof uri, "file://%s", res);
+        resourceLocation = uri;
+    }
     return p_fmi2Instantiate(instanceName, type, guid, resourceLocation, functions, visible, loggingOn);
 }
 
