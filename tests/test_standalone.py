@@ -10,7 +10,6 @@ its own), fmpy validation, ``vga-fmu check``, size and reproducibility. The load
 
 from __future__ import annotations
 
-import glob
 import math
 import os
 import shutil
@@ -170,24 +169,9 @@ def reference(fmu: Path) -> list[list[float]]:
 
 
 def no_python(argv: list[str]) -> list[str]:
-    """``argv`` run with ``env -i`` in a mount namespace where every Python install, libpython and venv
-    of this machine is hidden (empty tmpfs over folders, /dev/null over files)."""
-    dirs = {"/root/.pyenv", sys.base_prefix, sys.prefix, str(Path(sys.executable).parent)}
-    dirs |= set(glob.glob("/usr/lib/python3*")) | set(glob.glob("/usr/local/lib/python3*"))
-    dirs |= {str(Path(p).parent) for p in glob.glob("/work/**/pyvenv.cfg", recursive=True)
-             if p.count("/") <= 6}
-    files = set(glob.glob("/usr/lib/*/libpython*")) | set(glob.glob("/usr/lib/libpython*")) \
-        | set(glob.glob("/usr/bin/python*")) | set(glob.glob("/usr/local/bin/python*"))
-    dirs = sorted(os.path.realpath(d) for d in dirs if os.path.isdir(d))
-    dirs = [d for k, d in enumerate(dirs) if d not in ("/", "/usr", "/usr/local")
-            and not any(d.startswith(e + "/") or d == e for e in dirs[:k])]  # once, outermost first
-    script = "set -e\n" + "".join(f"mount -t tmpfs none '{d}'\n" for d in dirs) \
-        + "".join(f"mount --bind /dev/null '{f}'\n" for f in sorted({os.path.realpath(f) for f in files})
-                  if os.path.isfile(f) and not any(f.startswith(d + "/") for d in dirs)) \
-        + "for p in python3 python3.11 python; do ! command -v $p >/dev/null 2>&1 || ! $p -c 1 2>/dev/null " \
-          "|| { echo \"a Python is still visible: $p\" >&2; exit 97; }; done\n" \
-        + 'exec env -i "$@"\n'
-    return ["unshare", "-m", "sh", "-c", script, "sh", *argv]
+    from vga_fmu.fmi.standalone import no_python_command
+
+    return no_python_command(argv)
 
 
 @pytest.fixture(scope="module")

@@ -8,8 +8,12 @@
  *   OUTPUTS = comma-separated value references, read before each step
  * Every instance is instantiated, initialised and stepped N_STEPS times in lockstep, then
  * terminated and freed; that is repeated CYCLES times (instantiate, free, instantiate again).
- * Prints "cycle instance t y1 y2 ..." per instance and communication point.
+ * Prints "cycle instance t y1 y2 ..." per instance and communication point; the FMUs' log (logging
+ * on) goes to stderr.
  * Exit: 0 on success, 3 load failure, 4 an FMI call failed or fmi2Instantiate returned NULL.
+ *
+ * Compiled with -DEMBED_PYTHON (and linked with a libpython) it is a tool that embeds its own
+ * Python: it starts that interpreter before loading any FMU and prints its version on stderr.
  */
 #include <dlfcn.h>
 #include <math.h>
@@ -17,6 +21,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef EMBED_PYTHON
+#include <Python.h>
+#endif
 
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
@@ -90,6 +97,11 @@ int main(int argc, char **argv) {
     double h = atof(argv[1]), freq = atof(argv[3]);
     int n = atoi(argv[2]), cycles = atoi(argv[4]), m = (argc - 5) / 5;
     Instance *inst = calloc((size_t)m, sizeof *inst);
+#ifdef EMBED_PYTHON
+    Py_InitializeEx(0);
+    fprintf(stderr, "multi_host: embedded Python %s\n", Py_GetVersion());
+    PyEval_SaveThread(); /* the FMUs take the GIL per call */
+#endif
     char name[64];
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
     for (int i = 0; i < m; i++) {
@@ -129,7 +141,7 @@ int main(int argc, char **argv) {
         int i;
         for (i = 0; i < m; i++) {
             snprintf(name, sizeof name, "inst%d", i);
-            inst[i].c = inst[i].instantiate(name, fmi2CoSimulation, inst[i].guid, inst[i].resources, &cb, 0, 0);
+            inst[i].c = inst[i].instantiate(name, fmi2CoSimulation, inst[i].guid, inst[i].resources, &cb, 0, 1);
             if (!inst[i].c) {
                 fprintf(stderr, "multi_host: fmi2Instantiate returned NULL (instance %d)\n", i);
                 return 4;
