@@ -130,3 +130,35 @@ def test_an_interpreter_that_cannot_answer(tmp_path, capsys):
 
     assert main(["host-env", "--python", str(tmp_path / "no-python")]) == 2
     assert "host-env:" in capsys.readouterr().err
+
+
+def test_pythonhome_is_needed_only_when_another_python3_comes_first_on_path(fmu_paths, tmp_path):
+    """The docs' claim: without PYTHONHOME the embedded interpreter takes the standard library of the
+    first python3 on PATH, else its build prefix. A libpython outside /usr works without it when no
+    python3 is on PATH; with the system's python3 first on PATH fmi2Instantiate returns NULL."""
+    _needs_c_host()
+    import shutil as _sh
+
+    f = interpreter_facts()
+    system = _sh.which("python3", path="/usr/bin")
+    if f["base_prefix"].startswith("/usr") or system is None:
+        pytest.skip("needs a libpython outside /usr and a system python3 in /usr/bin")
+    exe = tmp_path / "host"
+    subprocess.run([c_compiler(), "-O1", "-o", str(exe), str(ROOT / "tests" / "c_host" / "host.c"), "-ldl", "-lm"],
+                   check=True, capture_output=True)
+    fmu = fmu_paths["VgaActuator"]
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(tmp_path / "fmu")
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    args = [str(exe), str(tmp_path / "fmu" / "binaries" / "linux64" / "VgaActuator.so"), md.guid,
+            (tmp_path / "fmu" / "resources").as_uri(), str(vr["F_ref"]), str(vr["alpha"]), str(vr["F_act"]),
+            str(vr["E_elec"]), "0.001", "3", "3433.5", "200", "10"]
+    alone = subprocess.run(args, capture_output=True, text=True, env={"LD_PRELOAD": f["libpython"]}, timeout=120)
+    assert alone.returncode == 0, alone.stderr
+    behind = subprocess.run(args, capture_output=True, text=True, timeout=120,
+                            env={"LD_PRELOAD": f["libpython"], "PATH": "/usr/bin:/bin"})
+    assert behind.returncode == 4 and "fmi2Instantiate returned NULL" in behind.stderr, behind.stderr[-2000:]
+    home = subprocess.run(args, capture_output=True, text=True, timeout=120,
+                          env={"LD_PRELOAD": f["libpython"], "PATH": "/usr/bin:/bin", "PYTHONHOME": f["base_prefix"]})
+    assert home.returncode == 0, home.stderr

@@ -10,6 +10,7 @@ its own), fmpy validation, ``vga-fmu check``, size and reproducibility. The load
 
 from __future__ import annotations
 
+import glob
 import math
 import os
 import shutil
@@ -299,3 +300,55 @@ def test_a_folder_with_escaped_characters_in_its_uri_is_found(standalone, multi_
     r = _run_c(multi_host, [spec], cycles=1)
     assert r.returncode == 0, r.stderr[-3000:]
     _assert_close(_rows(r.stdout)[(0, 0)], reference(ROOT / "fmus" / "VgaActuator.fmu"), "escaped folder")
+
+
+@pytest.mark.e2e
+@linux_only
+def test_a_host_environment_with_a_wrong_pythonhome_and_a_preloaded_libpython(standalone, multi_host, tmp_path):
+    """The loader reads no PYTHON* variable: with a libpython 3.11 preloaded (loaded, not started) and the
+    PYTHONHOME of another version (which ends the process for an ordinary FMU) it starts its own runtime."""
+    from vga_fmu.fmi.standalone import libpython
+
+    others = [p for p in glob.glob("/root/.pyenv/versions/*") if not p.endswith(f"/{sys.version.split()[0]}")]
+    wrong = others[0] if others else str(tmp_path)
+    spec = _spec(standalone["VgaActuator"], tmp_path / "VgaActuator")
+    argv = [str(multi_host), repr(H), str(N), repr(FREQ), "1", *spec]
+    r = subprocess.run(argv, capture_output=True, text=True, timeout=600,
+                       env={"LD_PRELOAD": str(libpython()), "PYTHONHOME": wrong, "PYTHONPATH": wrong})
+    assert r.returncode == 0, r.stderr[-3000:]
+    _assert_close(_rows(r.stdout)[(0, 0)], reference(ROOT / "fmus" / "VgaActuator.fmu"), "preloaded libpython")
+
+
+def _other_python():
+    """(version, prefix) of an installed CPython 3.10+ other than this one, with headers and a shared libpython."""
+    for lib in sorted(glob.glob("/root/.pyenv/versions/3.1[0-9]*/lib/libpython3.*.so.1.0")):
+        prefix = Path(lib).parent.parent
+        ver = Path(lib).name[len("libpython"):-len(".so.1.0")]
+        if ver != f"{sys.version_info.major}.{sys.version_info.minor}" and (prefix / "include" / f"python{ver}").is_dir():
+            return ver, prefix
+    return None
+
+
+@pytest.mark.e2e
+@linux_only
+def test_a_c_host_that_embeds_another_python_runs_the_fmus_in_it(standalone, tmp_path):
+    found, cc = _other_python(), c_compiler()
+    if found is None or cc is None:
+        pytest.skip("needs a C compiler and another CPython 3.10+ with headers and a shared libpython")
+    ver, prefix = found
+    exe = tmp_path / "embed_host"
+    b = subprocess.run([cc, "-O1", "-DEMBED_PYTHON", f"-I{prefix}/include/python{ver}", "-o", str(exe),
+                        str(MULTI_HOST_C), f"-L{prefix}/lib", f"-lpython{ver}", f"-Wl,-rpath,{prefix}/lib", "-ldl",
+                        "-lm"], capture_output=True, text=True)
+    assert b.returncode == 0, b.stderr
+    specs = [_spec(standalone[n], tmp_path / n) for n in ("VgaActuator", "FullCar")]
+    argv = [str(exe), repr(H), str(N), repr(FREQ), "2", *[a for s in specs for a in s]]
+    r = subprocess.run(argv, capture_output=True, text=True, timeout=600, env={"PYTHONHOME": str(prefix)})
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert f"embedded Python {ver}." in r.stderr
+    assert "per-step code: pure" in r.stderr  # that interpreter's: the compiled modules are the build's
+    rows = _rows(r.stdout)
+    for i, n in enumerate(("VgaActuator", "FullCar")):
+        ref = reference(ROOT / "fmus" / f"{n}.fmu")
+        for cycle in (0, 1):
+            _assert_close(rows[(cycle, i)], ref, f"{n} under Python {ver}, cycle {cycle}")
