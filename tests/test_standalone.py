@@ -113,6 +113,27 @@ def test_loader_exports_every_fmi2_function_of_pythonfmus_wrapper(loader):
     assert "Py" not in undefined  # links no libpython: resolves it at run time
 
 
+@linux_only
+def test_fmi3_loader_exports_every_fmi3_function_of_pythonfmu3s_wrapper(tmp_path):
+    import pythonfmu3
+
+    from vga_fmu.fmi.standalone import StandaloneError, compile_loader
+
+    if not shutil.which("nm"):
+        pytest.skip("no nm")
+    try:
+        loader = compile_loader(tmp_path / "Model.so", fmi="3")
+    except StandaloneError as e:
+        pytest.skip(str(e))
+    wrapper = next(Path(pythonfmu3.__file__).parent.glob("resources/binaries/x86_64-linux/*.so"))
+
+    def exported(p):
+        out = subprocess.run(["nm", "-D", "--defined-only", str(p)], capture_output=True, text=True).stdout
+        return {line.split()[-1] for line in out.splitlines() if line.split()[-1].startswith("fmi")}
+
+    assert exported(loader) == exported(wrapper) and len(exported(loader)) > 70
+
+
 # ---------------------------------------------------------------- built FMUs (slow)
 
 @pytest.fixture(scope="module")
@@ -142,14 +163,15 @@ def _spec(fmu: Path, folder: Path):
     return [str(binary), md.guid, (folder / "resources").as_uri(), inputs, ",".join(str(vr[o]) for o in outs)]
 
 
-def reference(fmu: Path) -> list[list[float]]:
-    """The ordinary FMU stepped by fmpy with the inputs of INPUTS: per point, the outputs before the step."""
+def reference(fmu: Path, names=None) -> list[list[float]]:
+    """The ordinary FMU stepped by fmpy with the inputs of INPUTS: per point, the outputs (``names``,
+    default all in the model description's order) before the step."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    outs = [vr[v.name] for v in md.modelVariables if v.causality == "output"]
+    outs = [vr[n] for n in names] if names else [vr[v.name] for v in md.modelVariables if v.causality == "output"]
     ins = [(vr[n], o, a) for n, o, a in INPUTS[md.modelName]]
     s = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)), modelIdentifier=md.coSimulation.modelIdentifier,
                   instanceName="ref")
@@ -352,3 +374,90 @@ def test_a_c_host_that_embeds_another_python_runs_the_fmus_in_it(standalone, tmp
         ref = reference(ROOT / "fmus" / f"{n}.fmu")
         for cycle in (0, 1):
             _assert_close(rows[(cycle, i)], ref, f"{n} under Python {ver}, cycle {cycle}")
+
+
+# ---------------------------------------------------------------- FMI 3.0
+
+FMI3_HOST_C = HERE / "c_host" / "fmi3_host.c"
+
+
+@pytest.fixture(scope="module")
+def standalone3(tmp_path_factory):
+    from vga_fmu.fmi.standalone import StandaloneError, build_all
+
+    out = tmp_path_factory.mktemp("standalone3")
+    try:
+        paths = build_all(out, ["VgaActuator", "FullCar"], progress=lambda _m: None,
+                          ordinary_dir=ROOT / "fmus" / "fmi3", fmi="3")
+    except StandaloneError as e:
+        pytest.skip(str(e))
+    return dict(zip(["VgaActuator", "FullCar"], paths))
+
+
+def _spec3(fmu: Path, folder: Path):
+    """fmi3_host arguments of ``fmu`` extracted to ``folder``, and the output names in their order."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outs = [v.name for v in md.modelVariables if v.causality == "output"]
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder)
+    binary = folder / "binaries" / "x86_64-linux" / f"{md.coSimulation.modelIdentifier}.so"
+    inputs = ",".join(f"{vr[n]}:{o!r}:{a!r}" for n, o, a in INPUTS[md.modelName])
+    return [str(binary), md.instantiationToken, str(folder / "resources") + "/", inputs,
+            ",".join(str(vr[o]) for o in outs)], outs
+
+
+@pytest.mark.e2e
+@linux_only
+def test_fmi3_standalone_fmus_side_by_side_in_a_c_host_with_no_python(standalone3, namespace_ok, tmp_path):
+    from fmpy.validation import validate_fmu
+
+    cc = c_compiler()
+    if cc is None:
+        pytest.skip("no C compiler")
+    exe = tmp_path / "fmi3_host"
+    b = subprocess.run([cc, "-O1", "-Wall", "-o", str(exe), str(FMI3_HOST_C), "-ldl", "-lm"], capture_output=True,
+                       text=True)
+    assert b.returncode == 0, b.stderr
+    names = ["VgaActuator", "FullCar"]
+    specs = [_spec3(standalone3[n], tmp_path / n) for n in names]
+    argv = [str(exe), repr(H), str(N), repr(FREQ), "2"] + [a for s, _ in specs for a in s]
+    r = subprocess.run(no_python(argv), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    rows = _rows(r.stdout)
+    for i, n in enumerate(names):
+        ref = reference(ROOT / "fmus" / f"{n}.fmu", specs[i][1])  # the FMI 2.0 ordinary build
+        for cycle in (0, 1):
+            _assert_close(rows[(cycle, i)], ref, f"FMI 3.0 {n} cycle {cycle}")
+        assert validate_fmu(str(standalone3[n])) == []
+
+
+def _fmusim():
+    return os.environ.get("FMUSIM") or shutil.which("fmusim")
+
+
+@pytest.mark.e2e
+@linux_only
+def test_fmusim_runs_the_standalone_fmus_with_no_python_and_no_warning(standalone, standalone3, namespace_ok,
+                                                                       tmp_path):
+    """The Reference-FMUs' C fmusim (FMI 2.0 and 3.0; $FMUSIM or on PATH, built as
+    docs/vehicle-integration.md says) in the no-Python namespace, logging on at level warning."""
+    fmusim = _fmusim()
+    if fmusim is None:
+        pytest.skip("no fmusim ($FMUSIM or on PATH)")
+    inputs = tmp_path / "in.csv"
+    rows = ["time,F_ref,alpha"] + [f"{k * H!r},{350 * 9.81 + 200.0 * math.sin(2 * math.pi * FREQ * k * H)!r},0"
+                                   for k in range(N + 1)]
+    inputs.write_text("\n".join(rows) + "\n")
+    ref = reference(ROOT / "fmus" / "VgaActuator.fmu", ["F_act", "E_elec"])
+    for label, fmu in (("FMI 2.0", standalone["VgaActuator"]), ("FMI 3.0", standalone3["VgaActuator"])):
+        out = tmp_path / f"out_{label[4]}.csv"
+        argv = [fmusim, "--interface-type", "cs", "--stop-time", repr(N * H), "--output-interval", repr(H),
+                "--input-file", str(inputs), "--output-file", str(out), "--output-variable", "F_act",
+                "--output-variable", "E_elec", "--log-level", "warning", "--logging-on", str(fmu)]
+        r = subprocess.run(no_python(argv), capture_output=True, text=True, timeout=600, cwd=tmp_path)
+        assert r.returncode == 0 and r.stdout.strip() == "" and r.stderr.strip() == "", (label, r.stdout, r.stderr)
+        got = [[float(x) for x in line.split(",")[1:]] for line in out.read_text().splitlines()[1:]]
+        _assert_close(got[:N], ref, f"fmusim {label}")

@@ -1,7 +1,7 @@
 """Standalone FMUs: the ordinary FMU plus its own Python runtime and a small C loader.
 
 ``vga-fmu build --standalone [NAME ...] [-o DIR]`` writes ``DIR/standalone/<Name>.fmu``
-(FMI 2.0, Linux x86_64). Such an FMU loads in a host that has no Python at all
+(FMI 2.0, Linux x86_64; with ``--fmi 3`` FMI 3.0 into ``DIR/fmi3/standalone/``). Such an FMU loads in a host that has no Python at all
 (docs/vehicle-integration.md, "Standalone FMUs"). It is the ordinary build
 (:func:`vga_fmu.fmi.build.build_one`: the same model description, bundle and
 compiled per-step modules) with three changes:
@@ -61,6 +61,12 @@ for fmu in sys.argv[1:]:
     with zipfile.ZipFile(fmu) as z:
         z.extractall(res)
         md = ET.fromstring(z.read("modelDescription.xml"))
+    if md.get("fmiVersion", "").startswith("3"):  # pythonfmu3: what importing its script imports
+        resources = os.path.join(res, "resources")
+        sys.path.insert(0, resources)
+        name = open(os.path.join(resources, "slavemodule.txt")).read().split()[0]
+        __import__(name)
+        continue
     reals = {v.get("name"): (int(v.get("valueReference")), v.get("causality")) for v in md.iter("ScalarVariable")
              if v.find("Real") is not None}
     resources = os.path.join(res, "resources")
@@ -147,15 +153,15 @@ def _strip(path: Path) -> None:
         subprocess.run([strip, "--strip-unneeded", str(path)], check=True, capture_output=True)
 
 
-def compile_loader(dest: Path) -> Path:
-    """Compile :data:`LOADER_SOURCE` for the build interpreter's version into ``dest``."""
+def compile_loader(dest: Path, fmi: str = "2") -> Path:
+    """Compile :data:`LOADER_SOURCE` for the build interpreter's version and FMI ``fmi`` into ``dest``."""
     cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if not cc:
         raise StandaloneError("no C compiler (cc) to build the standalone FMU's loader")
     soname = Path(libpython()).name
     cmd = [*cc.split(), "-O2", "-g0", "-shared", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wno-format-truncation",
            "-I" + sysconfig.get_paths()["include"], f'-DVGA_PY_VERSION="{_py_version()}"',
-           f'-DVGA_LIBPYTHON="{soname}"', "-Wl,-z,nodelete", "-Wl,--build-id=none", "-s",
+           f'-DVGA_LIBPYTHON="{soname}"', *(["-DVGA_FMI3"] if fmi == "3" else []), "-Wl,-z,nodelete", "-Wl,--build-id=none", "-s",
            "-o", str(dest), str(LOADER_SOURCE), "-ldl", "-lpthread"]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
@@ -198,7 +204,8 @@ def runtime_files(fmus, work: Path) -> dict[str, bytes]:
 
 
 def _guid(files: dict[str, bytes], md: bytes) -> bytes:
-    """``md`` with its guid recomputed from the other members (as the ordinary build derives it)."""
+    """``md`` with its guid (FMI 3.0: instantiationToken) recomputed from the other members (as the
+    ordinary build derives it)."""
     from .modeldesc import content_token
 
     digest = hashlib.sha256()
@@ -206,7 +213,10 @@ def _guid(files: dict[str, bytes], md: bytes) -> bytes:
         if name not in ("modelDescription.xml", "documentation/index.html"):
             digest.update(name.encode() + b"\0" + hashlib.sha256(files[name]).digest())
     root = ET.fromstring(md)
-    root.set("guid", content_token(root, "guid", digest.digest()))
+    if root.get("fmiVersion", "").startswith("3"):
+        root.set("instantiationToken", "{" + content_token(root, "instantiationToken", digest.digest()) + "}")
+    else:
+        root.set("guid", content_token(root, "guid", digest.digest()))
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
@@ -217,11 +227,13 @@ def make_standalone(ordinary: Path, target: Path, loader: Path, runtime: dict[st
 
     with zipfile.ZipFile(ordinary) as z:
         files = {i.filename: z.read(i) for i in z.infolist() if not i.is_dir()}
-    ident = ET.fromstring(files["modelDescription.xml"]).find("CoSimulation").get("modelIdentifier")
-    wrapper = files.pop(f"binaries/linux64/{ident}.so")
-    for name in [n for n in files if n.startswith("binaries/") and not n.startswith("binaries/linux64/")]:
+    root = ET.fromstring(files["modelDescription.xml"])
+    ident = root.find("CoSimulation").get("modelIdentifier")
+    platform = "x86_64-linux" if root.get("fmiVersion", "").startswith("3") else "linux64"
+    wrapper = files.pop(f"binaries/{platform}/{ident}.so")
+    for name in [n for n in files if n.startswith("binaries/") and not n.startswith(f"binaries/{platform}/")]:
         del files[name]  # win64: not standalone there (docs/vehicle-integration.md)
-    files[f"binaries/linux64/{ident}.so"] = loader.read_bytes()
+    files[f"binaries/{platform}/{ident}.so"] = loader.read_bytes()
     files[f"resources/{RUNTIME}/lib/{WRAPPER}"] = wrapper
     files.update(runtime)
     files["modelDescription.xml"] = _guid(files, files["modelDescription.xml"])
@@ -248,12 +260,15 @@ def make_standalone(ordinary: Path, target: Path, loader: Path, runtime: dict[st
     return target
 
 
-def build_all(out_dir, names=None, force: bool = False, progress=print, ordinary_dir=None) -> list[Path]:
-    """Build the named FMUs (default all) as standalone FMI 2.0 FMUs into ``out_dir`` (always rebuilt).
+def build_all(out_dir, names=None, force: bool = False, progress=print, ordinary_dir=None,
+              fmi: str = "2") -> list[Path]:
+    """Build the named FMUs (default all) as standalone FMUs (FMI ``fmi``) into ``out_dir`` (always rebuilt).
 
     ``ordinary_dir``: where the ordinary builds they are made from are (built there if missing or stale;
-    default ``out_dir``'s parent: ``fmus/standalone`` from ``fmus``). The runtime is traced over every
-    FMU of the project, so that standalone FMUs of one build agree on it in one process."""
+    default ``out_dir``'s parent: ``fmus/standalone`` from ``fmus``, ``fmus/fmi3/standalone`` from
+    ``fmus/fmi3``). The runtime is traced over every FMU of the project (for FMI 3.0 the FMI 2.0 builds
+    are driven, in ``fmus``, and the FMI 3.0 scripts imported), so that standalone FMUs of one build agree
+    on it in one process."""
     from . import build as _build
 
     if not sys.platform.startswith("linux"):
@@ -261,19 +276,27 @@ def build_all(out_dir, names=None, force: bool = False, progress=print, ordinary
     out_dir = Path(out_dir)
     ordinary_dir = Path(ordinary_dir) if ordinary_dir is not None else out_dir.parent
     names = list(names) if names else list(_build.FMU_MODULES)
-    everything = _build.build_all(ordinary_dir, None, force=force, progress=lambda *_: None)
-    ordinary = dict(zip(_build.FMU_MODULES, everything))
+    unknown = [n for n in names if n not in _build.FMU_MODULES]
+    if unknown:
+        raise ValueError(f"unknown FMU name(s): {', '.join(unknown)}; known: {', '.join(_build.FMU_MODULES)}")
+    quiet = lambda *_: None  # noqa: E731
+    if fmi == "3":
+        from . import build3
+
+        ordinary = dict(zip(_build.FMU_MODULES, build3.build_all(ordinary_dir, None, force=force, progress=quiet)))
+        traced = _build.build_all(ordinary_dir.parent, None, force=force, progress=quiet) + list(ordinary.values())
+    else:
+        ordinary = dict(zip(_build.FMU_MODULES, _build.build_all(ordinary_dir, None, force=force, progress=quiet)))
+        traced = list(ordinary.values())
     with tempfile.TemporaryDirectory(prefix="vgafmu_standalone_") as tmp:
         tmp = Path(tmp)
-        runtime = runtime_files(everything, tmp)
-        loader = compile_loader(tmp / "loader.so")
+        runtime = runtime_files(traced, tmp)
+        loader = compile_loader(tmp / "loader.so", fmi)
         paths = []
         for name in names:
-            if name not in ordinary:
-                raise ValueError(f"unknown FMU name {name!r}; known: {', '.join(ordinary)}")
             target = make_standalone(ordinary[name], out_dir / f"{name}.fmu", loader, runtime,
                                      _build.slave_class(name))
-            progress(f"built {target} ({target.stat().st_size / 1e6:.1f} MB, standalone)")
+            progress(f"built {target} ({target.stat().st_size / 1e6:.1f} MB, standalone, FMI {fmi}.0)")
             paths.append(target)
     return paths
 
@@ -313,12 +336,9 @@ def main(argv=None) -> int:
     ap.add_argument("--fmi", choices=("2", "3"), default="2")
     ap.add_argument("-f", "--force", action="store_true", help="rebuild the ordinary FMUs too")
     args = ap.parse_args(argv)
-    if args.fmi == "3":
-        print("vga-fmu build --standalone: FMI 3.0 standalone FMUs are not built yet; use --fmi 2",
-              file=sys.stderr)
-        return 2
+    out = default_out(Path(args.out) / "fmi3" if args.fmi == "3" else args.out)
     try:
-        paths = build_all(default_out(args.out), args.names or None, args.force)
+        paths = build_all(out, args.names or None, args.force, fmi=args.fmi)
     except (StandaloneError, ValueError) as e:
         print(f"vga-fmu build --standalone: {e}", file=sys.stderr)
         return 2

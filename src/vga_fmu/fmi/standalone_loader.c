@@ -1,11 +1,12 @@
 /*
- * Loader of a standalone vga-fmu FMU (FMI 2.0 co-simulation, Linux).
+ * Loader of a standalone vga-fmu FMU (FMI 2.0, or FMI 3.0 with -DVGA_FMI3; Linux x86_64).
  *
- * This file becomes binaries/linux64/<modelIdentifier>.so of a standalone FMU
+ * This file becomes binaries/linux64/<modelIdentifier>.so (FMI 3.0: binaries/x86_64-linux/) of a
+ * standalone FMU
  * (vga_fmu.fmi.standalone compiles it at build time with the system C
  * compiler). It holds no model equation: it makes sure a Python interpreter
  * runs in the process and forwards every fmi2 call to pythonfmu's own wrapper,
- * which the FMU carries as resources/python-runtime/lib/pythonfmu-export.so.
+ * which the FMU carries as resources/python-runtime/lib/pythonfmu-export.so (FMI 3.0: pythonfmu3's).
  *
  * At fmi2Instantiate:
  *  - an interpreter already initialised in the process (a Python host such as
@@ -136,17 +137,23 @@ typedef struct {
     X(fmi2Status, fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v), (c, k, v))    \
     X(fmi2Status, fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind k, fmi2String *v), (c, k, v))
 
+#ifndef VGA_FMI3
 #define DECLARE_POINTER(ret, name, params, args) static ret(*p_##name) params;
 FMI2_FUNCTIONS(DECLARE_POINTER)
 static fmi2Component (*p_fmi2Instantiate)(fmi2String, fmi2Type, fmi2String, fmi2String,
                                           const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
 static void (*p_fmi2FreeInstance)(fmi2Component);
+#endif
 static void (*p_finalize)(void);
 
 static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static void *wrapper;  /* pythonfmu's wrapper, once loaded */
 
 /* ---- helpers ---- */
+
+/* FMI 3.0: the logger of the instantiation in progress (cb is NULL then) */
+static __thread void (*log3)(void *env, int status, const char *category, const char *message);
+static __thread void *log3_env;
 
 static void report(const fmi2CallbackFunctions *cb, fmi2String instance, const char *fmt, ...) {
     char msg[2048];
@@ -156,6 +163,8 @@ static void report(const fmi2CallbackFunctions *cb, fmi2String instance, const c
     va_end(ap);
     if (cb && cb->logger)
         cb->logger(cb->componentEnvironment, instance ? instance : "", fmi2Error, "logStatusError", "%s", msg);
+    else if (log3)
+        log3(log3_env, 3 /* fmi3Error */, "logStatusError", msg);
     else
         fprintf(stderr, "%s: %s\n", instance ? instance : "standalone FMU", msg);
 }
@@ -352,6 +361,58 @@ static int ensure_python(const char *res, const fmi2CallbackFunctions *cb, fmi2S
     return 1;
 }
 
+#ifdef VGA_FMI3
+/* ---- FMI 3.0: every function but fmi3GetVersion and the three instantiations is a jump through a
+ * pointer to the wrapper's function (x86_64: the arguments pass through untouched); until the
+ * wrapper is loaded the pointer leads to a function that returns fmi3Error ---- */
+#define FMI3_FORWARDED(X)                                                                                      \
+    X(fmi3SetDebugLogging) X(fmi3FreeInstance) X(fmi3EnterInitializationMode) X(fmi3ExitInitializationMode)  \
+    X(fmi3EnterEventMode) X(fmi3Terminate) X(fmi3Reset) X(fmi3GetFloat32) X(fmi3GetFloat64) X(fmi3GetInt8)     \
+    X(fmi3GetUInt8) X(fmi3GetInt16) X(fmi3GetUInt16) X(fmi3GetInt32) X(fmi3GetUInt32) X(fmi3GetInt64)         \
+    X(fmi3GetUInt64) X(fmi3GetBoolean) X(fmi3GetString) X(fmi3GetBinary) X(fmi3GetClock) X(fmi3SetFloat32)    \
+    X(fmi3SetFloat64) X(fmi3SetInt8) X(fmi3SetUInt8) X(fmi3SetInt16) X(fmi3SetUInt16) X(fmi3SetInt32)         \
+    X(fmi3SetUInt32) X(fmi3SetInt64) X(fmi3SetUInt64) X(fmi3SetBoolean) X(fmi3SetString) X(fmi3SetBinary)     \
+    X(fmi3SetClock) X(fmi3GetNumberOfVariableDependencies) X(fmi3GetVariableDependencies)                    \
+    X(fmi3GetFMUState) X(fmi3SetFMUState) X(fmi3FreeFMUState) X(fmi3SerializedFMUStateSize)                  \
+    X(fmi3SerializeFMUState) X(fmi3DeserializeFMUState) X(fmi3GetDirectionalDerivative)                      \
+    X(fmi3GetAdjointDerivative) X(fmi3EnterConfigurationMode) X(fmi3ExitConfigurationMode)                   \
+    X(fmi3GetIntervalDecimal) X(fmi3GetIntervalFraction) X(fmi3GetShiftDecimal) X(fmi3GetShiftFraction)      \
+    X(fmi3SetIntervalDecimal) X(fmi3SetIntervalFraction) X(fmi3SetShiftDecimal) X(fmi3SetShiftFraction)      \
+    X(fmi3EvaluateDiscreteStates) X(fmi3UpdateDiscreteStates) X(fmi3EnterContinuousTimeMode)                 \
+    X(fmi3CompletedIntegratorStep) X(fmi3SetTime) X(fmi3SetContinuousStates)                                 \
+    X(fmi3GetContinuousStateDerivatives) X(fmi3GetEventIndicators) X(fmi3GetContinuousStates)                \
+    X(fmi3GetNominalsOfContinuousStates) X(fmi3GetNumberOfEventIndicators)                                   \
+    X(fmi3GetNumberOfContinuousStates) X(fmi3EnterStepMode) X(fmi3GetOutputDerivatives) X(fmi3DoStep)        \
+    X(fmi3ActivateModelPartition)
+
+static int fmi3_error(void) { return 3; /* fmi3Error */ }
+#define DECLARE3(name) __attribute__((used)) static void *p3_##name = (void *)&fmi3_error;
+FMI3_FORWARDED(DECLARE3)
+#define TRAMPOLINE3(name)                                                                        \
+    __asm__(".text\n.globl " #name "\n.type " #name ", @function\n" #name ":\n\tjmp *p3_" #name \
+            "(%rip)\n.size " #name ", .-" #name "\n");
+FMI3_FORWARDED(TRAMPOLINE3)
+static void *p3_cs, *p3_me, *p3_se;
+
+static int load_wrapper3(void *h, const char *path, const fmi2CallbackFunctions *cb, fmi2String instance) {
+#define LOOKUP3(name)                      \
+    {                                      \
+        void *f_ = dlsym(h, #name);        \
+        if (f_) p3_##name = f_;            \
+    }
+    FMI3_FORWARDED(LOOKUP3)
+#undef LOOKUP3
+    p3_cs = dlsym(h, "fmi3InstantiateCoSimulation");
+    p3_me = dlsym(h, "fmi3InstantiateModelExchange");
+    p3_se = dlsym(h, "fmi3InstantiateScheduledExecution");
+    if (!p3_cs) {
+        report(cb, instance, "pythonfmu3's wrapper %s lacks fmi3InstantiateCoSimulation", path);
+        return 0;
+    }
+    return 1;
+}
+#endif
+
 static void release_at_exit(void) {
     /* before pythonfmu's static destructor of its interpreter holder (registered earlier) */
     if (p_finalize) p_finalize();
@@ -366,6 +427,9 @@ static int load_wrapper(const char *res, const fmi2CallbackFunctions *cb, fmi2St
         report(cb, instance, "cannot load pythonfmu's wrapper %s: %s", path, dlerror());
         return 0;
     }
+#ifdef VGA_FMI3
+    if (!load_wrapper3(h, path, cb, instance)) return 0;
+#else
 #define LOOKUP(ret, name, params, args)                                                       \
     if (!(*(void **)&p_##name = dlsym(h, #name))) {                                           \
         report(cb, instance, "pythonfmu's wrapper %s lacks %s", path, #name);                 \
@@ -375,12 +439,14 @@ static int load_wrapper(const char *res, const fmi2CallbackFunctions *cb, fmi2St
     LOOKUP(, fmi2Instantiate, , )
     LOOKUP(, fmi2FreeInstance, , )
 #undef LOOKUP
+#endif
     *(void **)&p_finalize = dlsym(h, "finalizePythonInterpreter");
     wrapper = h;
     if (p_finalize) atexit(release_at_exit);
     return 1;
 }
 
+#ifndef VGA_FMI3
 /* ---- the exported FMI 2.0 functions ---- */
 
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
@@ -420,3 +486,69 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
 #define FORWARD(ret, name, params, args) \
     EXPORT ret name params { return wrapper ? p_##name args : fmi2Error; }
 FMI2_FUNCTIONS(FORWARD)
+
+#else /* VGA_FMI3 */
+
+/* ---- the exported FMI 3.0 functions (the rest are the jumps above) ---- */
+typedef void *fmi3Instance;
+typedef void (*fmi3LogMessageCallback)(void *env, int status, const char *category, const char *message);
+
+EXPORT const char *fmi3GetVersion(void) { return "3.0"; }
+
+/* Start (or find) Python and load the wrapper for an instantiation with resource path resourcePath. */
+static int prepare3(const char *instanceName, const char *resourcePath, void *env, fmi3LogMessageCallback log) {
+    char res[4096], probe[4200];
+    int ok;
+    pthread_mutex_lock(&lock);
+    log3 = log;
+    log3_env = env;
+    ok = wrapper != NULL;
+    if (!ok) {
+        size_t n;
+        res[0] = '\0';
+        if (resourcePath && !uri_to_path(resourcePath, res, sizeof res)) snprintf(res, sizeof res, "%s", resourcePath);
+        n = strlen(res);
+        while (n > 1 && res[n - 1] == '/') res[--n] = '\0';
+        snprintf(probe, sizeof probe, "%s/" RUNTIME, res);
+        if (!is_dir(probe) && !resources_folder(NULL, res, sizeof res))
+            report(NULL, instanceName, "cannot find the FMU's resources folder with its Python runtime "
+                   "(resource path %s)", resourcePath ? resourcePath : "(null)");
+        else
+            ok = ensure_python(res, NULL, instanceName) && load_wrapper(res, NULL, instanceName);
+    }
+    log3 = NULL;
+    pthread_mutex_unlock(&lock);
+    return ok;
+}
+
+EXPORT fmi3Instance fmi3InstantiateCoSimulation(const char *instanceName, const char *token, const char *resourcePath,
+                                                _Bool visible, _Bool loggingOn, _Bool eventModeUsed,
+                                                _Bool earlyReturnAllowed, const unsigned int required[],
+                                                size_t nRequired, void *env, fmi3LogMessageCallback log,
+                                                void *intermediateUpdate) {
+    if (!prepare3(instanceName, resourcePath, env, log)) return NULL;
+    return ((fmi3Instance(*)(const char *, const char *, const char *, _Bool, _Bool, _Bool, _Bool,
+                             const unsigned int[], size_t, void *, fmi3LogMessageCallback, void *))p3_cs)(
+        instanceName, token, resourcePath, visible, loggingOn, eventModeUsed, earlyReturnAllowed, required, nRequired,
+        env, log, intermediateUpdate);
+}
+
+EXPORT fmi3Instance fmi3InstantiateModelExchange(const char *instanceName, const char *token, const char *resourcePath,
+                                                 _Bool visible, _Bool loggingOn, void *env,
+                                                 fmi3LogMessageCallback log) {
+    if (!prepare3(instanceName, resourcePath, env, log) || !p3_me) return NULL;
+    return ((fmi3Instance(*)(const char *, const char *, const char *, _Bool, _Bool, void *,
+                             fmi3LogMessageCallback))p3_me)(instanceName, token, resourcePath, visible, loggingOn,
+                                                            env, log);
+}
+
+EXPORT fmi3Instance fmi3InstantiateScheduledExecution(const char *instanceName, const char *token,
+                                                      const char *resourcePath, _Bool visible, _Bool loggingOn,
+                                                      void *env, fmi3LogMessageCallback log, void *clockUpdate,
+                                                      void *lockPreemption, void *unlockPreemption) {
+    if (!prepare3(instanceName, resourcePath, env, log) || !p3_se) return NULL;
+    return ((fmi3Instance(*)(const char *, const char *, const char *, _Bool, _Bool, void *, fmi3LogMessageCallback,
+                             void *, void *, void *))p3_se)(instanceName, token, resourcePath, visible, loggingOn, env,
+                                                            log, clockUpdate, lockPreemption, unlockPreemption);
+}
+#endif /* VGA_FMI3 */
