@@ -134,6 +134,13 @@ def test_fmi3_loader_exports_every_fmi3_function_of_pythonfmu3s_wrapper(tmp_path
     assert exported(loader) == exported(wrapper) and len(exported(loader)) > 70
 
 
+def test_build_standalone_refuses_an_unknown_name_before_building(capsys):
+    from vga_fmu.cli import main
+
+    assert main(["build", "--standalone", "NoSuchFmu", "-o", "/nonexistent/out"]) == 2
+    assert "NoSuchFmu" in capsys.readouterr().err
+
+
 # ---------------------------------------------------------------- built FMUs (slow)
 
 @pytest.fixture(scope="module")
@@ -432,6 +439,17 @@ def test_fmi3_standalone_fmus_side_by_side_in_a_c_host_with_no_python(standalone
         for cycle in (0, 1):
             _assert_close(rows[(cycle, i)], ref, f"FMI 3.0 {n} cycle {cycle}")
         assert validate_fmu(str(standalone3[n])) == []
+    # in fmpy (a Python host) it runs in that interpreter: the same outputs as the ordinary FMI 3.0 build
+    code = f"""
+from fmpy import simulate_fmu
+a = simulate_fmu({str(standalone3['VgaActuator'])!r}, stop_time=0.2, output_interval=1e-3, output=["F_act", "E_elec"])
+b = simulate_fmu({str(ROOT / 'fmus' / 'fmi3' / 'VgaActuator.fmu')!r}, stop_time=0.2, output_interval=1e-3,
+                 output=["F_act", "E_elec"])
+print(max(abs(a[k] - b[k]).max() for k in ("F_act", "E_elec")), "python-runtime/lib/libpython" in open("/proc/self/maps").read())
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split()[-2:] == ["0.0", "False"], r.stdout
 
 
 def _fmusim():
