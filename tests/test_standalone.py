@@ -479,3 +479,18 @@ def test_fmusim_runs_the_standalone_fmus_with_no_python_and_no_warning(standalon
         assert r.returncode == 0 and r.stdout.strip() == "" and r.stderr.strip() == "", (label, r.stdout, r.stderr)
         got = [[float(x) for x in line.split(",")[1:]] for line in out.read_text().splitlines()[1:]]
         _assert_close(got[:N], ref, f"fmusim {label}")
+
+
+@pytest.mark.e2e
+@linux_only
+def test_no_invalid_memory_access_up_to_the_exit_of_a_c_host(standalone, multi_host, tmp_path):
+    """valgrind over a C process with VgaActuator and FullCar (instantiate, free, instantiate again, exit):
+    pythonfmu 0.7's exit-time use after free (finalizePythonInterpreter in _dl_fini) does not happen."""
+    if not shutil.which("valgrind"):
+        pytest.skip("no valgrind")
+    specs = [_spec(standalone[n], tmp_path / n) for n in ("VgaActuator", "FullCar")]
+    argv = ["valgrind", "--error-exitcode=9", str(multi_host), repr(H), "20", repr(FREQ), "2",
+            *[a for s in specs for a in s]]
+    r = subprocess.run(argv, capture_output=True, text=True, timeout=900, env={"PATH": "/usr/bin:/bin"})
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "ERROR SUMMARY: 0 errors" in r.stderr
