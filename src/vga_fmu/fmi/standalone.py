@@ -129,15 +129,18 @@ def libpython() -> Path:
 
 def traced_stdlib(fmus) -> list[str]:
     """Standard-library files (relative to the stdlib folder) that the ordinary ``fmus`` import when driven
-    as pythonfmu's wrapper drives them, with the ``__init__.py`` of their packages and :data:`EXTRA_MODULES`."""
+    as pythonfmu's wrapper drives them (compiled and pure-Python per-step path), with the ``__init__.py``
+    of their packages and :data:`EXTRA_MODULES`."""
     code = _TRACE.replace("files = set()", "import importlib\nfor m in %r:\n    importlib.import_module(m)\n"
                           "files = set()" % (EXTRA_MODULES,))
-    r = subprocess.run([sys.executable, "-I", "-S", "-c", code, *map(str, fmus)], capture_output=True,
-                       text=True, env={**os.environ, "VGA_FMU_EXIT_GUARD": "0"})
-    if r.returncode != 0:
-        raise StandaloneError(f"tracing the standard-library imports of {', '.join(map(str, fmus))} failed:\n"
-                              f"{r.stderr[-3000:]}")
-    files = set(json.loads(r.stdout.strip().splitlines()[-1]))
+    files: set[str] = set()
+    for pure in ("0", "1"):  # the compiled and the pure-Python per-step path (VGA_FMU_PURE_PYTHON in the host)
+        r = subprocess.run([sys.executable, "-I", "-S", "-c", code, *map(str, fmus)], capture_output=True,
+                           text=True, env={**os.environ, "VGA_FMU_EXIT_GUARD": "0", "VGA_FMU_PURE_PYTHON": pure})
+        if r.returncode != 0:
+            raise StandaloneError(f"tracing the standard-library imports of {', '.join(map(str, fmus))} failed:\n"
+                                  f"{r.stderr[-3000:]}")
+        files |= set(json.loads(r.stdout.strip().splitlines()[-1]))
     for f in list(files):  # every package on the way
         parts = Path(f).parts[:-1]
         for k in range(1, len(parts) + 1):
@@ -159,9 +162,10 @@ def compile_loader(dest: Path, fmi: str = "2") -> Path:
     if not cc:
         raise StandaloneError("no C compiler (cc) to build the standalone FMU's loader")
     soname = Path(libpython()).name
-    cmd = [*cc.split(), "-O2", "-g0", "-shared", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wno-format-truncation",
-           "-I" + sysconfig.get_paths()["include"], f'-DVGA_PY_VERSION="{_py_version()}"',
-           f'-DVGA_LIBPYTHON="{soname}"', *(["-DVGA_FMI3"] if fmi == "3" else []), "-Wl,-z,nodelete", "-Wl,--build-id=none", "-s",
+    cmd = [*cc.split(), "-O2", "-g0", "-shared", "-fPIC", "-fvisibility=hidden", "-Wall",
+           "-Wno-format-truncation", "-I" + sysconfig.get_paths()["include"],
+           f'-DVGA_PY_VERSION="{_py_version()}"', f'-DVGA_LIBPYTHON="{soname}"',
+           *(["-DVGA_FMI3"] if fmi == "3" else []), "-Wl,-z,nodelete", "-Wl,--build-id=none", "-s",
            "-o", str(dest), str(LOADER_SOURCE), "-ldl", "-lpthread"]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
