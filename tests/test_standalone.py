@@ -346,6 +346,12 @@ def test_a_host_environment_with_a_wrong_pythonhome_and_a_preloaded_libpython(st
                        env={"LD_PRELOAD": str(libpython()), "PYTHONHOME": wrong, "PYTHONPATH": wrong})
     assert r.returncode == 0, r.stderr[-3000:]
     _assert_close(_rows(r.stdout)[(0, 0)], reference(ROOT / "fmus" / "VgaActuator.fmu"), "preloaded libpython")
+    other = _other_python()
+    if other is not None:  # a libpython of another version loaded, not started: refused with a reason
+        lib = other[1] / "lib" / f"libpython{other[0]}.so.1.0"
+        r = subprocess.run(argv, capture_output=True, text=True, timeout=600, env={"LD_PRELOAD": str(lib)})
+        assert r.returncode == 4, r.stderr[-3000:]
+        assert f"libpython {other[0]}." in r.stderr and "loaded but not initialised" in r.stderr, r.stderr[-2000:]
 
 
 def _other_python():
