@@ -445,6 +445,11 @@ def test_fmi3_standalone_fmus_side_by_side_in_a_c_host_with_no_python(standalone
         for cycle in (0, 1):
             _assert_close(rows[(cycle, i)], ref, f"FMI 3.0 {n} cycle {cycle}")
         assert validate_fmu(str(standalone3[n])) == []
+        with zipfile.ZipFile(standalone3[n]) as z:
+            assert not any(m.startswith("binaries/x86_64-windows/") for m in z.namelist())
+        from vga_fmu.fmi.standalone import MAX_BYTES
+
+        assert standalone3[n].stat().st_size <= MAX_BYTES
     # in fmpy (a Python host) it runs in that interpreter: the same outputs as the ordinary FMI 3.0 build
     code = f"""
 from fmpy import simulate_fmu
