@@ -304,6 +304,11 @@ def test_standalone_fmus_validate_check_weigh_and_build_reproducibly(standalone,
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
     again = build_all(tmp_path / "again", ["VgaActuator"], progress=lambda _m: None, ordinary_dir=ROOT / "fmus")[0]
     assert again.read_bytes() == standalone["VgaActuator"].read_bytes()
+    said = []  # the same inputs again: nothing to build
+    before = standalone["VgaActuator"].stat().st_mtime_ns
+    build_all(standalone["VgaActuator"].parent, ["VgaActuator"], progress=said.append, ordinary_dir=ROOT / "fmus")
+    assert said == [f"up to date {standalone['VgaActuator']} (standalone, FMI 2.0)"]
+    assert standalone["VgaActuator"].stat().st_mtime_ns == before
 
 
 @pytest.mark.e2e

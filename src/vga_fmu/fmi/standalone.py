@@ -266,7 +266,8 @@ def make_standalone(ordinary: Path, target: Path, loader: Path, runtime: dict[st
 
 def build_all(out_dir, names=None, force: bool = False, progress=print, ordinary_dir=None,
               fmi: str = "2") -> list[Path]:
-    """Build the named FMUs (default all) as standalone FMUs (FMI ``fmi``) into ``out_dir`` (always rebuilt).
+    """Build the named FMUs (default all) as standalone FMUs (FMI ``fmi``) into ``out_dir``, where missing or
+    made from other inputs than now (:func:`build_key`, recorded in the FMU); ``force``: rebuild all.
 
     ``ordinary_dir``: where the ordinary builds they are made from are (built there if missing or stale;
     default ``out_dir``'s parent: ``fmus/standalone`` from ``fmus``, ``fmus/fmi3/standalone`` from
@@ -292,17 +293,48 @@ def build_all(out_dir, names=None, force: bool = False, progress=print, ordinary
     else:
         ordinary = dict(zip(_build.FMU_MODULES, _build.build_all(ordinary_dir, None, force=force, progress=quiet)))
         traced = list(ordinary.values())
+    key = build_key(traced, fmi)
+    todo = [n for n in names if force or stored_key(out_dir / f"{n}.fmu") != key]
+    for name in names:
+        if name not in todo:
+            progress(f"up to date {out_dir / f'{name}.fmu'} (standalone, FMI {fmi}.0)")
+    if not todo:
+        return [out_dir / f"{n}.fmu" for n in names]
     with tempfile.TemporaryDirectory(prefix="vgafmu_standalone_") as tmp:
         tmp = Path(tmp)
         runtime = runtime_files(traced, tmp)
+        runtime[KEY_MEMBER] = key.encode()
         loader = compile_loader(tmp / "loader.so", fmi)
-        paths = []
-        for name in names:
+        for name in todo:
             target = make_standalone(ordinary[name], out_dir / f"{name}.fmu", loader, runtime,
                                      _build.slave_class(name))
             progress(f"built {target} ({target.stat().st_size / 1e6:.1f} MB, standalone, FMI {fmi}.0)")
-            paths.append(target)
-    return paths
+    return [out_dir / f"{n}.fmu" for n in names]
+
+
+#: the member that records what a standalone FMU was made from (:func:`build_key`)
+KEY_MEMBER = f"resources/{RUNTIME}/build-key.txt"
+
+
+def build_key(ordinary_fmus, fmi: str) -> str:
+    """What a standalone build is made from: the ordinary FMUs (their bytes: reproducible builds), the
+    loader's source, this module, the interpreter (version, libpython, standard-library folder)."""
+    h = hashlib.sha256(f"{fmi}|{sys.version}|{sysconfig.get_paths()['stdlib']}".encode())
+    lib = libpython()
+    st = lib.stat()
+    h.update(f"{lib}|{st.st_size}|{st.st_mtime_ns}".encode())
+    for f in [*sorted(map(Path, ordinary_fmus)), LOADER_SOURCE, Path(__file__)]:
+        h.update(f.name.encode() + b"\0" + hashlib.sha256(f.read_bytes()).digest())
+    return h.hexdigest()
+
+
+def stored_key(fmu: Path) -> str | None:
+    """The build key recorded in the standalone FMU ``fmu``, or None (missing, unreadable, none)."""
+    try:
+        with zipfile.ZipFile(fmu) as z:
+            return z.read(KEY_MEMBER).decode()
+    except (OSError, KeyError, zipfile.BadZipFile, UnicodeDecodeError):
+        return None
 
 
 def no_python_command(argv: list[str]) -> list[str]:
