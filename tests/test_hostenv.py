@@ -1,8 +1,9 @@
-"""vga-fmu host-env: the environment a host without its own Python needs, printed and checked.
+"""vga-fmu host-env: what each kind of host needs, printed and checked.
 
-The printed shell lines are taken as a user takes them (pasted into a shell that starts the C
-host, tests/c_host/host.c), and ``--check`` loads VgaActuator.fmu through that C host with only
-them; without them the same host fails to load it (the lines are what makes it work).
+The printed launcher line is taken as a user takes it (the tool's command put in for ``TOOL``:
+here the C host, tests/c_host/host.c), and ``--check`` loads VgaActuator.fmu through that C host
+with only its variables; without them the same host fails to load it (the line is what makes it
+work). Nothing is printed to be exported.
 """
 
 import subprocess
@@ -14,7 +15,8 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from vga_fmu.hostenv import c_compiler, check_c_host, host_environment, interpreter_facts, report, shell_lines
+from vga_fmu.hostenv import (c_compiler, check_c_host, environment_warnings, host_environment, interpreter_facts,
+                             launcher_line, report)
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -37,9 +39,24 @@ def test_facts_and_lines_of_this_interpreter():
     env = host_environment(f)
     assert env["LD_PRELOAD"] == f["libpython"] and env["PYTHONHOME"] == sys.base_prefix
     assert ("PYTHONPATH" in env) == f["venv"]
-    lines = report(f)
-    assert [ln for ln in lines if ln.startswith("export ")] == shell_lines(env)
+    lines = report(f, environ={})
+    assert [ln for ln in lines if not ln.startswith("#")] == [launcher_line(env)]
+    assert not any(ln.startswith("export ") for ln in lines)  # set in the tool's launcher only
     assert any("pythonfmu in this interpreter" in ln for ln in lines)
+    assert any(ln.startswith("# standalone FMUs") and "needs nothing" in ln for ln in lines)
+    assert any("embeds its own Python" in ln and "nothing" in ln for ln in lines)
+    assert not any("WARNING" in ln for ln in lines)
+
+
+def test_environment_warnings_name_a_wrong_pythonhome_and_an_exported_preload(tmp_path):
+    f = {"version": "%d.%d.%d" % sys.version_info[:3]}
+    assert environment_warnings(f, {}) == []
+    assert environment_warnings(f, {"PYTHONHOME": sys.base_prefix}) == []  # this version's stdlib is there
+    (w,) = environment_warnings(f, {"PYTHONHOME": str(tmp_path)})
+    assert str(tmp_path) in w and "exit 1" in w and "standalone FMUs ignore it" in w
+    (w,) = environment_warnings(f, {"LD_PRELOAD": "/x/libpython3.11.so.1.0"})
+    assert "launcher only" in w
+    assert environment_warnings(f, {"LD_PRELOAD": "/x/libfoo.so"}) == []
 
 
 def test_the_printed_lines_load_an_fmu_through_the_c_host(fmu_paths, tmp_path):
@@ -60,9 +77,9 @@ def test_the_printed_lines_load_an_fmu_through_the_c_host(fmu_paths, tmp_path):
     out = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "host-env"], capture_output=True, text=True,
                          cwd=tmp_path)
     assert out.returncode == 0, out.stderr
-    exports = [ln for ln in out.stdout.splitlines() if ln.startswith("export ")]
-    assert {ln.split("=")[0] for ln in exports} >= {"export LD_PRELOAD", "export PYTHONHOME"}
-    script = "\n".join(exports + ['exec "$@"'])
+    (line,) = [ln for ln in out.stdout.splitlines() if ln.startswith("env ")]
+    assert line.endswith(" TOOL") and "LD_PRELOAD=" in line and "PYTHONHOME=" in line
+    script = "exec " + line[: -len("TOOL")] + '"$@"'
     clean = {"PATH": "/usr/bin:/bin"}
     with_lines = subprocess.run(["sh", "-c", script, "sh", *args], capture_output=True, text=True, env=clean,
                                 timeout=120)
@@ -105,7 +122,7 @@ def test_cli_host_env_check(fmu_paths, capsys):
     fmu = fmu_paths["VgaActuator"]
     assert main(["host-env", "--check", "--fmu", str(fmu)]) == 0
     text = capsys.readouterr().out
-    assert "export LD_PRELOAD=" in text and "PASS" in text and "3 passed" in text
+    assert "env LD_PRELOAD=" in text and "PASS" in text and "3 passed" in text
 
 
 def test_an_interpreter_that_cannot_answer(tmp_path, capsys):
@@ -113,3 +130,35 @@ def test_an_interpreter_that_cannot_answer(tmp_path, capsys):
 
     assert main(["host-env", "--python", str(tmp_path / "no-python")]) == 2
     assert "host-env:" in capsys.readouterr().err
+
+
+def test_pythonhome_is_needed_only_when_another_python3_comes_first_on_path(fmu_paths, tmp_path):
+    """The docs' claim: without PYTHONHOME the embedded interpreter takes the standard library of the
+    first python3 on PATH, else its build prefix. A libpython outside /usr works without it when no
+    python3 is on PATH; with the system's python3 first on PATH fmi2Instantiate returns NULL."""
+    _needs_c_host()
+    import shutil as _sh
+
+    f = interpreter_facts()
+    system = _sh.which("python3", path="/usr/bin")
+    if f["base_prefix"].startswith("/usr") or system is None:
+        pytest.skip("needs a libpython outside /usr and a system python3 in /usr/bin")
+    exe = tmp_path / "host"
+    subprocess.run([c_compiler(), "-O1", "-o", str(exe), str(ROOT / "tests" / "c_host" / "host.c"), "-ldl", "-lm"],
+                   check=True, capture_output=True)
+    fmu = fmu_paths["VgaActuator"]
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(tmp_path / "fmu")
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    args = [str(exe), str(tmp_path / "fmu" / "binaries" / "linux64" / "VgaActuator.so"), md.guid,
+            (tmp_path / "fmu" / "resources").as_uri(), str(vr["F_ref"]), str(vr["alpha"]), str(vr["F_act"]),
+            str(vr["E_elec"]), "0.001", "3", "3433.5", "200", "10"]
+    alone = subprocess.run(args, capture_output=True, text=True, env={"LD_PRELOAD": f["libpython"]}, timeout=120)
+    assert alone.returncode == 0, alone.stderr
+    behind = subprocess.run(args, capture_output=True, text=True, timeout=120,
+                            env={"LD_PRELOAD": f["libpython"], "PATH": "/usr/bin:/bin"})
+    assert behind.returncode == 4 and "fmi2Instantiate returned NULL" in behind.stderr, behind.stderr[-2000:]
+    home = subprocess.run(args, capture_output=True, text=True, timeout=120,
+                          env={"LD_PRELOAD": f["libpython"], "PATH": "/usr/bin:/bin", "PYTHONHOME": f["base_prefix"]})
+    assert home.returncode == 0, home.stderr
