@@ -174,7 +174,8 @@ def test_output_dependencies(fmu_paths):
     assert deps == {"F_act": ["alpha"], "P_elec": [], "E_elec": [], "gamma": [],
                     "I": [], "U": ["F_ref", "alpha"], "M_fric": [], "P_bus": [], "I_bus": [],
                     "E_spring": ["alpha"], **{n: [] for n in ("E_bus", "E_drive", "E_dump", "E_cu", "E_fric",
-                                                              "E_kin", "E_mag", "W_mech", "t_bus_over")}}
+                                                              "E_kin", "E_mag", "W_mech", "t_bus_over")},
+                    "F_min": ["alpha"], "F_max": ["alpha"], "saturated": ["F_ref", "alpha"]}
     assert md.defaultExperiment.stepSize == "0.001"
 
 

@@ -20,6 +20,10 @@ cdef class Actuator:
     cdef public double W_mech, _l, _dalpha, _F_hold, _gd_hold, _dF_hold, _dF, _M_hold, _s_end, _s_set
     cdef public bint _hold
     cdef public object _memo
+    cdef public double _gamma_max, _reach_alpha, _F_min, _F_max
+    cpdef (double, double) reach(self, double alpha)
+    @cython.locals(F_min=double, F_max=double, gm=double)
+    cpdef int saturation(self, double F_ref, double alpha, double gamma_ref, bint ongoing=*)
     cpdef bint holds(self, double F_ref, double F, double Md)
     @cython.locals(s=double)
     cpdef _wheel_jump(self, double F, double alpha)

@@ -33,6 +33,10 @@ from .control import AngleController, CurrentController, ForceController, clamp,
 from .converter import Converter
 from .drive import Drive
 from .kinematics import Kinematics, gamma_of_F, potential_energy
+
+#: the arm is at its end stop when the force controller asks for the bound (34), |gamma_ref| = gamma_max,
+#: and the arm is within this fraction of it, |gamma| >= END_STOP gamma_max (:meth:`Actuator.saturation`)
+END_STOP = 0.99
 from .parameters import (AngleControl, Bus, CurrentControl, ForceControl, Friction,
                          Geometry, Hold, Motor, check, default, substep_count)
 
@@ -89,6 +93,8 @@ class Actuator:
         self._dF = 0.0  # dF_ref/dt over the current advance() [N/s]
         self._M_hold = motor.i * friction.F_c if friction is not None else 0.0
         self._memo = None  # (F_ref, alpha, outputs) of the last outputs() call, until the state changes
+        self._gamma_max = self.force.p.gamma_max
+        self._reach_alpha, self._F_min, self._F_max = float("nan"), 0.0, 0.0  # reach() at the last alpha
 
     def set_equilibrium(self, F_ref: float, alpha: float) -> list[str]:
         """Put the actuator at rest in the equilibrium that holds F_ref at alpha (docs/model.md,
@@ -137,6 +143,31 @@ class Actuator:
         self._s_end, self._s_set = g.l * math.sin(alpha), 1.0
         self._memo = None
         return warn
+
+    def reach(self, alpha: float) -> tuple[float, float]:
+        """(F_min, F_max) [N]: the forces the actuator can reach at the wishbone angle alpha [rad].
+
+        The working range of Fig. 7 at this alpha, F_act (11) at gamma = -+gamma_max
+        (:func:`vga_fmu.kinematics.force_range`); computed again only when alpha changes.
+        """
+        if alpha != self._reach_alpha:
+            self._F_min, self._F_max = self.kinematics.force_range(alpha, self._gamma_max)
+            self._reach_alpha = alpha
+        return self._F_min, self._F_max
+
+    def saturation(self, F_ref: float, alpha: float, gamma_ref: float, ongoing: bool = False) -> int:
+        """Whether the actuator can follow F_ref now: 0 it can; 1 F_ref is outside :meth:`reach` at
+        alpha; 2 the arm is at its end stop with F_ref inside the range: the reference gamma_ref of
+        (32)-(34) at its bound +-gamma_max and |gamma| >= END_STOP gamma_max, or, while an episode of
+        "cannot follow" is ``ongoing``, gamma_ref still at its bound (so that an episode ends only
+        when the controller no longer asks for the stop, not as the arm wavers near END_STOP)."""
+        F_min, F_max = self.reach(alpha)
+        if F_ref < F_min or F_ref > F_max:
+            return 1
+        gm = self._gamma_max
+        if abs(gamma_ref) >= gm and (ongoing or abs(self.drive.gamma) >= END_STOP * gm):
+            return 2
+        return 0
 
     def holds(self, F_ref: float, F: float, Md: float) -> bool:
         """Whether the hold (H1) applies now, with F_act = F and M_d = Md (False when it is off)."""

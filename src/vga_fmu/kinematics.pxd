@@ -13,3 +13,5 @@ cdef class Kinematics:
     cpdef (double, double, double, double) _forces(self, double alpha, double gamma)
     @cython.locals(F=double, Md=double, _=double)
     cpdef (double, double) forces(self, double alpha, double gamma)
+    @cython.locals(g=double)
+    cpdef (double, double) force_range(self, double alpha, double gamma_max)

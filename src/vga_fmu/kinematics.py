@@ -128,6 +128,20 @@ def c_eff(alpha: float, gamma: float, p: Geometry) -> float:
     return -dF / (p.l * ca)
 
 
+def force_range(alpha: float, p: Geometry, gamma_max: float) -> tuple[float, float]:
+    """The forces the actuator can reach at the wishbone angle alpha, (F_min, F_max) [N].
+
+    The working range of Fig. 7 at one alpha: F_act of (11) at the ends of the
+    arm's range gamma in [-gamma_max, gamma_max] (the bound (34) on the arm
+    angle reference). F_act rises with gamma on [-pi/2, pi/2] (Fig. 4: the
+    string's lever grows with l_a + l_b sin gamma) and falls beyond, so the
+    ends are taken at +-min(gamma_max, pi/2). For Table I at alpha = 0:
+    1144.5 N to 5722.5 N around the static load m_l g = 3433.5 N.
+    """
+    g = min(gamma_max, 0.5 * math.pi)
+    return F_act(alpha, -g, p), F_act(alpha, g, p)
+
+
 def gamma_of_F(F: float, alpha: float, p: Geometry, gamma_max: float) -> tuple[float, bool]:
     """The arm angle at which (11) gives the force F [N] at the wishbone angle alpha [rad].
 
@@ -190,6 +204,11 @@ class Kinematics:
         """(F_act, M_d) at (alpha, gamma), eqs. (11), (12): what the cascade needs."""
         F, Md, _, _ = self._forces(alpha, gamma)
         return F, Md
+
+    def force_range(self, alpha: float, gamma_max: float) -> tuple[float, float]:
+        """(F_min, F_max) at alpha [N]: :func:`force_range` (Fig. 7, (11)) on the typed kernel."""
+        g = min(gamma_max, 0.5 * math.pi)
+        return self._forces(alpha, -g)[0], self._forces(alpha, g)[0]
 
     def evaluate(self, alpha: float, gamma: float) -> tuple[float, float, float, float, float]:
         """(F_act, M_d, l_s, F_spring, c_eff) at (alpha, gamma), eqs. (4)-(12)."""

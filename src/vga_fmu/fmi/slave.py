@@ -61,6 +61,13 @@ class StepSizeWarning(UserWarning):
     process's Python ``warnings`` (shown once per process by default), besides the FMI log."""
 
 
+class ReachWarning(UserWarning):
+    """The FMU cannot follow its reference (VgaActuator: F_ref outside the force range it can reach at
+    the present alpha, or the arm at its end stop), once per episode, through the host process's
+    Python ``warnings`` besides the FMI log (docs/vehicle-integration.md, "When the actuator cannot
+    follow")."""
+
+
 def _leave_host_path_alone(resources) -> None:
     """Undo pythonfmu's ``sys.path.insert(0, resources)``.
 
@@ -214,6 +221,14 @@ class VgaSlave(SlaveBase):
         return {n: getattr(self, n) for n in names}
 
     # --- model life cycle ------------------------------------------------------
+    def warn_host(self, msg: str, category: type) -> None:
+        """A warning the host shows by default: the FMI log (logStatusWarning) and, since pythonfmu 0.7
+        forwards a log only with logging on and returns only OK or Discard from a step, and fmpy is
+        silent on fmi2Warning, the host process's Python ``warnings`` (``category``, a UserWarning)."""
+        self.log(msg, Status.warning, "logStatusWarning")
+        name = type(self).__name__
+        warnings.warn(msg if msg.startswith(name) else f"{name} {msg}", category, stacklevel=1)
+
     def _fail(self, msg: str) -> bool:
         self.log(msg, Status.error)
         return False
@@ -443,10 +458,7 @@ class VgaSlave(SlaveBase):
                 msg = (f"{self.instance_name}: communication step {step_size} s at t={current_time} is "
                        f"longer than the validated limit of {self.H_VALIDATED} s: results may be "
                        "inaccurate (docs/vehicle-integration.md, accuracy for long steps); warned once")
-                self.log(msg, Status.warning, "logStatusWarning")
-                # pythonfmu 0.7 forwards a log only with logging on and returns only OK or Discard from
-                # a step, and fmpy is silent on fmi2Warning: the host's Python warnings carry it too
-                warnings.warn(f"{type(self).__name__} {msg}", StepSizeWarning, stacklevel=1)
+                self.warn_host(msg, StepSizeWarning)
             if self.CONTINUED_INPUTS:
                 ext = self.model.inputs
                 if ext.u_last is not None and step_size > ext.h_last:  # (E1) amplifies the last change

@@ -71,6 +71,12 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "W_mech": ("J", "Mechanical work done on the suspension, integral of F*d(travel) (negative: taken from "
                     "it)"),
     "t_bus_over": ("s", "Time with the bus current above I_bus_max (B4)"),
+    "F_min": ("N", "Least force the actuator can reach at the present alpha: F_act at gamma = -gamma_max, "
+                   "eq. (11), the working range of Fig. 7"),
+    "F_max": ("N", "Largest force the actuator can reach at the present alpha: F_act at gamma = gamma_max, "
+                   "eq. (11), the working range of Fig. 7"),
+    "saturated": ("1", "1 while the actuator cannot follow F_ref (F_ref outside [F_min, F_max], or the arm "
+                       "at its end stop gamma = +-gamma_max), else 0"),
 }
 for _c, _where in (("FL", "front left"), ("FR", "front right"), ("RL", "rear left"), ("RR", "rear right")):
     SIGNALS.update({

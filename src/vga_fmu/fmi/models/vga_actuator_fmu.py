@@ -13,7 +13,7 @@ import math
 
 from ...actuator import Actuator
 from ...coupling import Coupled
-from ..slave import VgaSlave
+from ..slave import ReachWarning, VgaSlave
 from ...parameters import (AngleControl, Bus, CurrentControl, ForceControl, Friction, Geometry,
                                 Hold, Motor, default, group_fields)
 
@@ -37,7 +37,8 @@ class VgaActuator(VgaSlave):
     INPUTS = (("F_ref", _F0, None), ("alpha", 0.0, (-math.pi / 4, math.pi / 4)))
     OUTPUTS = ((("F_act", ("alpha",)), ("P_elec", ()), ("E_elec", ()), ("E_bus", ()), ("gamma", ()), ("I", ()),
                ("U", _ALL), ("M_fric", ()), ("P_bus", ()), ("I_bus", ()), ("E_spring", ("alpha",)))
-               + tuple((n, ()) for n in _ENERGIES if n != "E_bus"))
+               + tuple((n, ()) for n in _ENERGIES if n != "E_bus")
+               + (("F_min", ("alpha",)), ("F_max", ("alpha",)), ("saturated", _ALL)))
     DESCRIPTIONS = {"P_elec": "Electrical power taken by the motor, mean over the last communication step "
                               "(the increase of E_elec over it divided by its length; 0 before the first "
                               "step; instantaneous power: U*I)"}
@@ -80,7 +81,13 @@ class VgaActuator(VgaSlave):
         act = self.model.model
         d = act.drive
         F_ref, alpha = self.inputs_now()
-        self.F_act, _, _, _, self.U, _ = act.outputs(F_ref, alpha)  # as Actuator.evaluate
+        self.F_act, _, g_ref, _, self.U, _ = act.outputs(F_ref, alpha)  # as Actuator.evaluate
+        self.F_min, self.F_max = act.reach(alpha)
+        why = act.saturation(F_ref, alpha, g_ref, self._why != 0)
+        self.saturated = 1.0 if why else 0.0
+        if why and not self._why:  # an episode starts; it lasts until the actuator can follow again
+            self._cannot_follow(why, F_ref, alpha)
+        self._why = why
         self.gamma, self.I, self.M_fric = d.gamma, d.I, d.M_fric
         self.P_elec = self._P_mean
         self.E_elec = act.E_elec
@@ -90,6 +97,33 @@ class VgaActuator(VgaSlave):
         for n in _ENERGIES:
             setattr(self, n, e[n])
         self.E_spring = e["E_spring"]
+
+    _why = 0  # Actuator.saturation at the last outputs: an episode of "cannot follow" while not 0
+    _episodes = 0  # episodes warned of
+    _t_end = 0.0  # the end of the step being taken [s]
+    MAX_REACH_WARNINGS = 5  # episodes warned of per instance; saturated shows every one
+
+    def _cannot_follow(self, why, F_ref, alpha):
+        """Warn the host once per episode (up to MAX_REACH_WARNINGS): FMI log and Python warnings."""
+        self._episodes += 1
+        if self._episodes > self.MAX_REACH_WARNINGS:
+            return
+        F_min, F_max = self.F_min, self.F_max
+        what = (f"F_ref = {F_ref:.1f} N is outside the force range the actuator can reach at alpha = "
+                f"{alpha:.4g} rad, F_min = {F_min:.1f} N to F_max = {F_max:.1f} N" if why == 1 else
+                f"the arm is at its end stop (gamma = {self.gamma:.4g} rad) with F_ref = {F_ref:.1f} N "
+                f"(reachable at alpha = {alpha:.4g} rad: F_min = {F_min:.1f} N to F_max = {F_max:.1f} N)")
+        last = ("; no further warnings from this instance (the output saturated shows every episode)"
+                if self._episodes == self.MAX_REACH_WARNINGS else "")
+        msg = (f"{self.instance_name}: at t = {self._t_end:.6g} s {what}: F_act = {self.F_act:.1f} N does "
+               f"not follow F_ref (the total wishbone force; the static load m_l g is {self.m_l * self.g:g} N) until it is back in "
+               f"range; saturated = 1 until then (docs/vehicle-integration.md, \"When the actuator cannot "
+               f"follow\"){last}")
+        self.warn_host(msg, ReachWarning)
+
+    def do_step(self, current_time, step_size):
+        self._t_end = current_time + step_size
+        return super().do_step(current_time, step_size)
 
     _P_mean = 0.0  # P_elec: mean over the last communication step [W]
     _P_bus_mean = 0.0  # P_bus likewise
