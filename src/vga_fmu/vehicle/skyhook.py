@@ -60,14 +60,14 @@ from __future__ import annotations
 
 import math
 
-from ..kinematics import F_act
+from ..kinematics import force_range
 from ..parameters import Geometry, check, default
 
 
 def F_range(g: Geometry, gamma_max: float) -> tuple[float, float]:
-    """(F_min, F_max): the actuator force range at alpha = 0, eq. (11) at gamma = -+gamma_max [N]."""
-    a, b = F_act(0.0, -gamma_max, g), F_act(0.0, gamma_max, g)
-    return min(a, b), max(a, b)
+    """(F_min, F_max): the actuator force range at alpha = 0, eq. (11) at gamma = -+gamma_max [N]
+    (:func:`vga_fmu.kinematics.force_range`)."""
+    return force_range(0.0, g, gamma_max)
 
 
 def _unbounded_F_ref(v_s: float, c_sky: float, F_nom: float, x_level: float, k_level: float, F_I: float,
