@@ -9,21 +9,25 @@ import sys
 def _cmd_build(args) -> int:
     from .fmi.build import main as build_main
 
-    argv = list(args.names) + ["--out", args.out, "--fmi", args.fmi] + (["--force"] if args.force else [])
+    argv = (list(args.names) + (["--out", args.out] if args.out else []) + ["--fmi", args.fmi]
+            + (["--force"] if args.force else []) + (["--quiet"] if args.quiet else []))
     return build_main(argv)
 
 
-def make_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="vga-fmu", description="Variable geometry actuator FMUs")
+def make_parser(prog: str = "vga-fmu") -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog=prog, description="Variable geometry actuator FMUs "
+                                                        "(also run as python -m vga_fmu)")
     from . import __version__
 
     ap.add_argument("--version", action="version", version=f"vga-fmu {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     b = sub.add_parser("build", help="build (missing or stale) FMUs into a folder and validate them")
     b.add_argument("names", nargs="*", help="FMU contract names (default: all)")
-    b.add_argument("-o", "--out", default="fmus", help="output folder (default: fmus)")
+    b.add_argument("-o", "--out", default=None,
+                   help="output folder, the FMUs written into it (default: fmus; with --fmi 3: fmus/fmi3)")
     b.add_argument("-f", "--force", action="store_true", help="rebuild even if up to date")
-    b.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version: 2 (default) or 3 (into OUT/fmi3)")
+    b.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version: 2 (default) or 3")
+    b.add_argument("-q", "--quiet", action="store_true", help="print only problems and the last line")
     b.set_defaults(func=_cmd_build)
     from .cosim.cli import add_parser as add_cosim  # run, validate, info
 
@@ -54,8 +58,8 @@ def make_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def main(argv=None) -> int:
-    args = make_parser().parse_args(argv)
+def main(argv=None, prog: str = "vga-fmu") -> int:
+    args = make_parser(prog).parse_args(argv)
     try:
         status = args.func(args)
         sys.stdout.flush()  # here, not at exit, so that a closed pipe is handled below

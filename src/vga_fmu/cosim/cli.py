@@ -114,6 +114,30 @@ class _Progress:
         self.shown = True
 
 
+def _log_once(code: bool = True):
+    """A ``log`` for run_scenario that prints each message to stderr, the per-step code line only the
+    first time it differs from the last one shown, or never (``code`` false: ``run`` prints it in its
+    summary), so that a command says it once."""
+    shown = [None]
+
+    def log(msg: str) -> None:
+        if msg.startswith("per-step code:"):
+            if msg == shown[0] or not code:
+                return
+            shown[0] = msg
+        print(msg, file=sys.stderr)
+    return log
+
+
+def rtf_text(rtf: float) -> str:
+    """The real-time factor with its direction, e.g. 'real-time factor 2.4 (simulated s per wall s)':
+    above 1 faster than real time."""
+    if rtf is None:
+        return "real-time factor not measured (no run time)"
+    return f"real-time factor {rtf:.2g} (simulated s per wall s)" if rtf < 10 else \
+        f"real-time factor {rtf:.0f} (simulated s per wall s)"
+
+
 def interruptible(command: str, job, note: str = "") -> int:
     """``job()`` with SIGTERM handled like Ctrl-C (:func:`on_signals`): its exit status, or 143
     (terminated) / 130 (interrupted) with a message ``vga-fmu COMMAND: ...; every FMU freed`` + note."""
@@ -154,7 +178,7 @@ def _run(args) -> int:
     try:
         res = run_scenario(sc, backend=args.backend, out_dir=out, fmu_dir=args.fmu_dir,
                            plots=not args.no_plots, progress=progress,
-                           log=lambda msg: print(msg, file=sys.stderr))
+                           log=None if args.quiet else _log_once(code=False))
     except ScenarioError as e:
         print(e, file=sys.stderr)
         return 2
@@ -171,7 +195,7 @@ def _run(args) -> int:
         return 2
     s = res.summary
     print(f"{sc.name}: {s['backend']} backend, {s['algorithm']}, step {sc.step:g} s, "
-          f"stop {sc.stop_time:g} s, real-time factor {s['real_time_factor']:.2f}")
+          f"stop {sc.stop_time:g} s, {rtf_text(s['real_time_factor'])}")
     print(f"  per-step code: {s['provenance']['per_step_code']}")
     for name, value in res.metrics.items():
         unit = s["metric_definitions"][name]["unit"] or ""
@@ -197,19 +221,35 @@ def _report_expectations(results) -> int:
 
 
 def cmd_validate(args) -> int:
+    """Check each scenario under ``args.scenarios`` (files, folders of them); exit 2 if any is refused."""
+    from .suite import collect
+
+    files, bad = collect(args.scenarios)
+    for rep in bad:
+        for r in rep.results:
+            print(r.message, file=sys.stderr)
+    status = 2 if bad else 0
+    for f in files:
+        status = max(status, _validate_one(str(f), args))
+    return status
+
+
+def _validate_one(path: str, args) -> int:
     from . import ScenarioError, load_scenario
     from .algorithm import connection_delays, order_components
 
     try:
-        sc = load_scenario(args.scenario, overrides=_parse_sets(args.set, args.scenario), backend=args.backend)
+        sc = load_scenario(path, overrides=_parse_sets(args.set, path), backend=args.backend)
     except ScenarioError as e:
         print(e, file=sys.stderr)
         return 2
     order = list(sc.components) if sc.algorithm != "gauss-seidel" else order_components(sc.components,
                                                                                   sc.connections)
     rates = ", ".join(f"{n} x{c.step_multiple}" for n, c in sc.components.items() if c.step_multiple > 1)
-    print(f"{args.scenario}: OK: scenario {sc.name!r}, {len(sc.components)} components, "
+    print(f"{path}: OK: scenario {sc.name!r}, {len(sc.components)} components, "
           f"{len(sc.connections)} connections, {len(sc.inputs)} input signals, {len(sc.events)} events")
+    if args.quiet:
+        return 0
     print(f"  {sc.algorithm}: {' -> '.join(order)}; step {sc.step:g} s"
           + (f" (multi-rate: {rates})" if rates else "") + f", {sc.n_steps} steps to {sc.stop_time:g} s")
     delays = set(connection_delays(sc).values())
@@ -249,8 +289,9 @@ def cmd_info(args) -> int:
     if Path(source).is_file():
         print(f"  per-step code: {compiled.fmu_status(source)}")
     else:
-        st = compiled.status()
-        print(f"  per-step code in this process: {st['path']} ({st['reason']})")
+        built = Path(args.fmu_dir or "fmus") / f"{ref}.fmu"
+        print(f"  not built yet (no {built}): `vga-fmu build {ref}"
+              + (f" -o {args.fmu_dir}" if args.fmu_dir else "") + f"` builds it, {_build_plan()}")
     rows = [("name", "causality", "variability", "type", "unit", "start", "depends on")]
     order = {"input": 0, "output": 1, "parameter": 2}
     for v in sorted(iface.variables.values(), key=lambda v: (order.get(v.causality, 3), v.vr or 0)):
@@ -265,6 +306,30 @@ def cmd_info(args) -> int:
     return 0
 
 
+def _build_plan() -> str:
+    """What ``vga-fmu build`` will do with the per-step code here (vga_fmu.fmi.cython_build)."""
+    import importlib.util
+    import os
+    import shutil
+
+    from ..fmi import cython_build as cb
+
+    mods = ", ".join(cb.MODULES)
+    if os.environ.get(cb.ENV_PURE, "") not in ("", "0"):
+        return f"with the pure-Python per-step code ({cb.ENV_PURE} is set)"
+    version = cb._cython_version()
+    if version is None:
+        return "with the pure-Python per-step code (Cython is not installed: pip install cython)"
+    if (cb._cache_root() / cb.cache_key() / cb.MANIFEST).is_file():
+        return f"with the per-step code compiled by Cython {version} (already compiled, cached)"
+    if importlib.util.find_spec("setuptools") is None:
+        return "with the pure-Python per-step code (the Cython compile needs setuptools: pip install setuptools)"
+    cc = os.environ.get("CC", "cc").split()[0]
+    if shutil.which(cc) is None:
+        return f"with the pure-Python per-step code (no C compiler {cc!r} on PATH)"
+    return f"compiling its per-step code ({mods}) with Cython {version} and {cc}"
+
+
 def add_run_options(p, set_help: str = "override, e.g. drive.friction=false, simulation.stop_time=0.4 "
                                                   "(repeatable)", plots_help: str = "write no PNG plots") -> None:
     """The options of a command that runs scenarios: --backend, --fmu-dir, --set, --no-plots, --quiet."""
@@ -273,7 +338,8 @@ def add_run_options(p, set_help: str = "override, e.g. drive.friction=false, sim
     p.add_argument("--fmu-dir", default=None, help="folder of the contract FMUs (default: ./fmus)")
     p.add_argument("-s", "--set", action="append", metavar="KEY=VALUE", help=set_help)
     p.add_argument("--no-plots", action="store_true", help=plots_help)
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress, build or per-step code lines: only the results")
 
 
 def add_parser(sub) -> None:
@@ -283,10 +349,15 @@ def add_parser(sub) -> None:
     r.add_argument("-o", "--out", help="output folder (default: results/<scenario name>/)")
     add_run_options(r)
     r.set_defaults(func=cmd_run)
-    v = sub.add_parser("validate", help="check a scenario without loading any FMU")
-    v.add_argument("scenario")
-    v.add_argument("-b", "--backend", choices=("fmu", "direct"), default="fmu")
-    v.add_argument("-s", "--set", action="append", metavar="KEY=VALUE", help="override (repeatable)")
+    v = sub.add_parser("validate", help="check scenarios (files or folders) without loading any FMU",
+                       description="Check each scenario: schema, wiring, signals, metrics; nothing is loaded "
+                                   "or run (exit 0 all valid, 2 one is not).")
+    v.add_argument("scenarios", nargs="+", metavar="PATH", help="scenario YAML files or folders of them")
+    v.add_argument("-b", "--backend", choices=("fmu", "direct"), default="fmu",
+                   help="check for this backend: fmu (default) or direct (contract components only)")
+    v.add_argument("-s", "--set", action="append", metavar="KEY=VALUE",
+                   help="override applied to every scenario, e.g. simulation.stop_time=0.4 (repeatable)")
+    v.add_argument("-q", "--quiet", action="store_true", help="one line per scenario")
     v.set_defaults(func=cmd_validate)
     i = sub.add_parser("info", help="variables of an FMU (a path or a contract name)")
     i.add_argument("fmu", help="path to an .fmu, or a contract name such as VgaDrive")

@@ -102,6 +102,9 @@ def run_all(paths, *, backend="fmu", overrides=None, out=None, fmu_dir=None, plo
     for r in reports:
         _print(r, stream)
     names: dict = {}
+    from .cli import _log_once
+
+    log = None if quiet else _log_once()  # the per-step code line once, not once per scenario
     t0 = time.perf_counter()
     for f in files:
         out_dir = None
@@ -110,7 +113,7 @@ def run_all(paths, *, backend="fmu", overrides=None, out=None, fmu_dir=None, plo
             names[stem] = names.get(stem, 0) + 1
             out_dir = Path(out) / (stem if names[stem] == 1 else f"{stem}-{names[stem]}")
         rep = run_one(f, backend=backend, overrides=overrides, out_dir=out_dir, fmu_dir=fmu_dir, plots=plots,
-                      progress=not quiet, log=None if quiet else (lambda m: print(m, file=sys.stderr)))
+                      progress=not quiet, log=log)
         reports.append(rep)
         _print(rep, stream)
     every = [r for rep in reports for r in rep.results]

@@ -393,19 +393,23 @@ def main(argv=None) -> int:
 
     ap = argparse.ArgumentParser(description="Build the vga-fmu FMUs")
     ap.add_argument("names", nargs="*", help="FMU contract names (default: all)")
-    ap.add_argument("-o", "--out", default=str(DEFAULT_OUT), help="output folder (default: ./fmus)")
+    ap.add_argument("-o", "--out", default=None,
+                    help="output folder: the FMUs are written into it (default: ./fmus, with --fmi 3 ./fmus/fmi3)")
     ap.add_argument("-f", "--force", action="store_true", help="rebuild even if up to date")
     ap.add_argument("--no-validate", action="store_true", help="skip fmpy validation")
     ap.add_argument("--fmi", choices=("2", "3"), default="2",
-                    help="FMI version: 2 (default, into OUT) or 3 (FMI 3.0 from the same definitions, "
-                         "into OUT/fmi3; vga_fmu.fmi.build3)")
+                    help="FMI version: 2 (default) or 3 (FMI 3.0 from the same definitions; vga_fmu.fmi.build3)")
+    ap.add_argument("-q", "--quiet", action="store_true", help="print only problems and the last line")
     args = ap.parse_args(argv)
+    say = (lambda _msg: None) if args.quiet else print
     if args.fmi == "3":
         from .build3 import build_all as build_all3, default_out
 
-        paths = build_all3(default_out(args.out), args.names or None, args.force)
+        paths = build_all3(args.out if args.out is not None else default_out(), args.names or None, args.force,
+                           progress=say)
     else:
-        paths = build_all(args.out, args.names or None, args.force)
+        paths = build_all(args.out if args.out is not None else DEFAULT_OUT, args.names or None, args.force,
+                          progress=say)
     if not args.no_validate:
         from fmpy.validation import validate_fmu
 

@@ -1,0 +1,105 @@
+"""Command-line conventions: ``python -m vga_fmu``, many paths for ``validate``, a help line for every
+option, ``-q``, ``-o DIR`` meaning DIR, run output a person reads."""
+
+import argparse
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vga_fmu.cli import main, make_parser
+from vga_fmu.cosim.cli import _log_once, rtf_text
+
+ROOT = Path(__file__).resolve().parent.parent
+SCEN = ROOT / "scenarios"
+
+
+@pytest.mark.unit
+def test_python_dash_m_is_the_console_script(tmp_path):
+    from vga_fmu import __version__
+
+    p = subprocess.run([sys.executable, "-m", "vga_fmu", "--version"], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=60)
+    assert p.returncode == 0 and p.stdout.strip() == f"vga-fmu {__version__}", p.stderr
+    h = subprocess.run([sys.executable, "-m", "vga_fmu", "validate", "-h"], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=60)
+    assert h.returncode == 0 and h.stdout.startswith("usage: python -m vga_fmu validate")
+
+
+def _subparsers(ap):
+    for a in ap._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            yield from a.choices.items()
+
+
+@pytest.mark.unit
+def test_every_option_has_a_help_line():
+    missing = []
+    for name, sp in _subparsers(make_parser()):
+        for a in sp._actions:
+            if not a.help or a.help == argparse.SUPPRESS:
+                missing.append(f"{name} {'/'.join(a.option_strings) or a.dest}")
+    assert not missing, missing
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("cmd", ["run", "test", "build", "validate"])
+def test_long_commands_take_quiet(cmd):
+    sp = dict(_subparsers(make_parser()))[cmd]
+    assert any("-q" in a.option_strings for a in sp._actions)
+
+
+@pytest.mark.unit
+def test_validate_takes_files_and_folders(tmp_path, capsys):
+    assert main(["validate", str(SCEN / "force_step.yaml"), str(SCEN / "fig11_force_tracking.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert out.count(": OK: scenario") == 2
+    assert main(["validate", "-q", str(SCEN)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == len(list(SCEN.glob("*.yaml"))) and all(": OK: scenario" in ln for ln in lines)
+    assert main(["validate", str(SCEN / "force_step.yaml"), str(tmp_path / "nosuch.yaml")]) == 2
+    cap = capsys.readouterr()
+    assert "nosuch.yaml: no such file or folder" in cap.err and ": OK: scenario" in cap.out
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((SCEN / "fig11_force_tracking.yaml").read_text().replace("step: 1.0e-4", "step: 3.0e-4"))
+    assert main(["validate", str(bad), str(SCEN / "force_step.yaml")]) == 2
+    assert "does not divide the stop time" in capsys.readouterr().err
+
+
+@pytest.mark.unit
+def test_real_time_factor_says_its_direction():
+    assert rtf_text(2.4) == "real-time factor 2.4 (simulated s per wall s)"
+    assert rtf_text(0.4213) == "real-time factor 0.42 (simulated s per wall s)"
+    assert rtf_text(37.4) == "real-time factor 37 (simulated s per wall s)"
+
+
+@pytest.mark.unit
+def test_the_per_step_code_line_once_per_command(capsys):
+    log = _log_once()
+    for _ in range(3):
+        log("built fmus/X.fmu")
+        log("per-step code: compiled (Cython 3)")
+    assert capsys.readouterr().err.count("per-step code:") == 1
+    quiet = _log_once(code=False)  # run prints it in its summary
+    quiet("per-step code: compiled (Cython 3)")
+    assert "per-step" not in capsys.readouterr().err
+
+
+@pytest.mark.unit
+def test_info_before_a_build_says_what_build_will_do(tmp_path, capsys):
+    assert main(["info", "VgaActuator", "--fmu-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert f"not built yet (no {tmp_path / 'VgaActuator.fmu'})" in out
+    assert f"`vga-fmu build VgaActuator -o {tmp_path}` builds it" in out
+    assert "compil" in out or "pure-Python per-step code (" in out
+    assert "not compiled (no C compiler or Cython at build time, or not built)" not in out
+
+
+@pytest.mark.fmu
+def test_build_out_dir_is_the_folder_for_fmi_3(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "vga_fmu", "build", "--fmi", "3", "-q", "-o", str(tmp_path / "x"),
+                        "VgaKinematics"], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "x" / "VgaKinematics.fmu").is_file() and not (tmp_path / "x" / "fmi3").exists()
+    assert p.stdout.strip().splitlines() == ["validated 1 FMU(s): 0 problem(s)"]
