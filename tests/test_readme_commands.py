@@ -67,10 +67,11 @@ def workdir(tmp_path_factory):
 
     build_all(ROOT / "fmus", progress=lambda _m: None)
     d = tmp_path_factory.mktemp("user")
-    for name in ("scenarios", "sweeps", "fmus"):
+    for name in ("scenarios", "sweeps", "fmus", "benchmarks"):
         (d / name).symlink_to(ROOT / name)
     (d / "supplier").mkdir()  # the README's "a supplier's FMU": here a copy of the built one
     shutil.copy(ROOT / "fmus" / "VgaActuator.fmu", d / "supplier" / "VgaActuator.fmu")
+    shutil.copy(ROOT / "fmus" / "VgaActuator.fmu", d / "my_build.fmu")  # docs/contract.md's own build
     with open(d / "inputs.csv", "w") as f:  # the README's inputs.csv: time, F_ref, alpha (Fig. 11)
         f.write("time,F_ref,alpha\n")
         for k in range(10001):
@@ -142,10 +143,15 @@ def test_readme_command(workdir, cmd):
 
 
 def test_readme_python_block(workdir, monkeypatch):
-    """The README's Python block, with ``signals`` the Fig. 11 input it describes."""
+    """The README's Python block; given ``signals`` (the Fig. 11 input it describes) only while the block
+    does not build its own (docs/vehicle-integration.md's does)."""
     import numpy as np
 
     (block,) = [b for b in readme_blocks("python") if "simulate_fmu" in b]
+    if "signals =" in block:  # as written, in a fresh process
+        r = subprocess.run([sys.executable, "-c", block], cwd=workdir, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr[-3000:]
+        return
     t = np.arange(0.0, 10.0 + 5e-4, 1e-3)
     signals = np.array([(x, 350 * 9.81 + 200 * math.sin(2 * math.pi * 10 * x), 0.0) for x in t],
                        dtype=[("time", float), ("F_ref", float), ("alpha", float)])
@@ -155,3 +161,117 @@ def test_readme_python_block(workdir, monkeypatch):
     r = ns["r"]
     assert r["time"][1] - r["time"][0] == pytest.approx(1e-3)
     assert {"F_act", "P_elec", "E_elec"} <= set(r.dtype.names)
+
+
+# --- the code blocks of docs/*.md ------------------------------------------------------------------
+#: a block whose first lines hold this comment is not run; the doc shows why
+NOT_RUN = re.compile(r"^#\s*not run by the docs test:\s*(\S.*)$", re.M)
+#: words of a synopsis line and the files they stand for in the working folder
+PLACEHOLDERS = {"SCENARIO": "scenarios/force_step.yaml", "DIR": "results/docs_out",
+                "/path/to/VgaActuator.fmu": "fmus/VgaActuator.fmu"}
+#: commands that run for minutes, bounded unless VGA_FMU_SLOW_DOCS is set: prefix -> (how, why); how is
+#: "validate" (vga-fmu validate of the same scenario and options), "skip", or options to append
+DOC_FAST = {
+    "vga-fmu run scenarios/full_car_": ("validate", "three full cars for 8-12 s: minutes"),
+    "vga-fmu sweep ": ("load", "a sweep of 9 to 90 co-simulations"),
+    "python -m vga_fmu.sweep.report results/sweeps/": ("skip", "needs the sweep's results"),
+    "python benchmarks/em_motor_constant.py": ("skip", "needs the three full-car runs"),
+    "python benchmarks/bench_full_car.py": ("--stop 0.5 --repeat 1", "a benchmark: 3 x 5 s"),
+    "vga-fmu paper --only 12": ("skip", "Fig. 12 from a 90-point sweep"),
+    "vga-fmu paper": ("--only 4,5,7", "Figs. 6, 11, 12 run FMUs and 90 co-simulations"),
+    "vga-fmu test scenarios/ ": ("fast", "the quarter- and full-car scenarios take minutes"),
+}
+#: Python blocks bounded likewise: (doc, a line of the block) -> why
+DOC_FAST_PY = {("sweeps.md", "sweep.run(sw"): "a 90-point sweep"}
+
+
+def doc_blocks(path: Path, lang: str) -> list[tuple[int, str]]:
+    """(line of the opening fence, text) of each ``lang`` block of a Markdown file."""
+    text = path.read_text()
+    return [(text.count("\n", 0, m.start()) + 1, m.group(1))
+            for m in re.finditer(rf"^```{lang}\n(.*?)^```", text, re.M | re.S)]
+
+
+def block_commands(block: str) -> list[str]:
+    """The commands of a shell block: continuation lines joined, comments dropped, ``&&`` split."""
+    out = []
+    for line in block.replace("\\\n", " ").splitlines():
+        line = re.sub(r"(^|\s+)#(\s.*)?$", "", line).strip()
+        if line.endswith("&"):  # a background process: not a command a test waits for
+            line = line[:-1].strip()
+        out += [p.strip() for p in line.split("&&") if p.strip()]
+    return out
+
+
+def _doc_cases():
+    cases = []
+    for path in sorted((ROOT / "docs").glob("*.md")):
+        for line, lang, block in sorted((line, lang, block) for lang in ("sh", "python")
+                                        for line, block in doc_blocks(path, lang)):
+            why = NOT_RUN.search("\n".join(block.splitlines()[:3]))
+            cases.append(pytest.param(path.name, line, lang, block, why.group(1) if why else None,
+                                      id=f"{path.name}:{line}", marks=pytest.mark.e2e))
+    return cases
+
+
+def _bound(cmd: str):
+    for prefix, (how, why) in DOC_FAST.items():
+        if cmd.startswith(prefix) or cmd == prefix.strip():
+            return how, why
+    return None, None
+
+
+def _doc_command(workdir: Path, cmd: str) -> None:
+    cmd = re.sub(r"\[([^\[\]]*)\]", r"\1", cmd)  # optional parts of a synopsis: given
+    words = [PLACEHOLDERS.get(w, w) for w in shlex.split(cmd)]
+    how, why = (None, None) if SLOW else _bound(cmd)
+    if how == "skip":
+        pytest.skip(f"{cmd}: {why} (VGA_FMU_SLOW_DOCS=1 runs it)")
+    argv = _argv(shlex.join(words), workdir)
+    if how == "load":
+        from vga_fmu import sweep
+
+        assert sweep.load(workdir / words[2]).points
+        return
+    if how == "validate":
+        argv[1] = "validate"
+        while "--out" in argv:  # the scenario and its --set options; nothing is written
+            i = argv.index("--out")
+            del argv[i:i + 2]
+    elif how == "fast":
+        fast = workdir / "fast_scenarios"
+        fast.mkdir(exist_ok=True)
+        for name in FAST_SCENARIOS:
+            if not (fast / name).exists():
+                (fast / name).symlink_to(ROOT / "scenarios" / name)
+        argv[2] = "fast_scenarios/"
+    elif how:
+        argv += shlex.split(how)
+    if words[:2] == ["vga-fmu", "compare"] and not (workdir / words[2]).exists():  # "your tool's CSV"
+        shutil.copy(workdir / words[3], workdir / words[2])
+    r = subprocess.run(argv, cwd=workdir, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, f"{cmd}\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
+
+
+@pytest.mark.parametrize("doc, line, lang, block, not_run", _doc_cases())
+def test_doc_block(workdir, doc, line, lang, block, not_run):
+    """Each shell and Python block of docs/*.md, as written, in a user's working folder (in the doc's
+    order: a later block may use an earlier one's files); a block that cannot run here says why in its
+    first lines, and long commands are bounded as the README's are."""
+    if not_run:
+        pytest.skip(f"docs/{doc}:{line}: {not_run}")
+    if lang == "sh":
+        for cmd in block_commands(block):
+            _doc_command(workdir, cmd)
+        return
+    slow = [why for (d, frag), why in DOC_FAST_PY.items() if d == doc and frag in block]
+    if slow and not SLOW:
+        pytest.skip(f"docs/{doc}:{line}: {slow[0]} (VGA_FMU_SLOW_DOCS=1 runs it)")
+    r = subprocess.run([sys.executable, "-c", block], cwd=workdir, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, f"docs/{doc}:{line}\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
+
+
+def test_the_docs_blocks_are_found():
+    cases = _doc_cases()
+    assert len(cases) >= 20
+    assert all(case.values[4] is None or len(case.values[4]) > 10 for case in cases)  # a reason, not a tag
