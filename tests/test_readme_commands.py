@@ -167,8 +167,9 @@ def test_readme_python_block(workdir, monkeypatch):
 #: a block whose first lines hold this comment is not run; the doc shows why
 NOT_RUN = re.compile(r"^#\s*not run by the docs test:\s*(\S.*)$", re.M)
 #: words of a synopsis line and the files they stand for in the working folder
-PLACEHOLDERS = {"SCENARIO": "scenarios/force_step.yaml", "DIR": "results/docs_out",
-                "/path/to/VgaActuator.fmu": "fmus/VgaActuator.fmu"}
+PLACEHOLDERS = {"SCENARIO": "scenarios/fig12_power.yaml", "DIR": "results/docs_out"}
+#: and absolute paths that stand for the user's, inside words (--set actuator.fmu=PATH), under the working folder
+PATHS = {"/path/to/VgaActuator.fmu": "fmus/VgaActuator.fmu"}
 #: commands that run for minutes, bounded unless VGA_FMU_SLOW_DOCS is set: prefix -> (how, why); how is
 #: "validate" (vga-fmu validate of the same scenario and options), "skip", or options to append
 DOC_FAST = {
@@ -223,6 +224,8 @@ def _bound(cmd: str):
 
 def _doc_command(workdir: Path, cmd: str) -> None:
     cmd = re.sub(r"\[([^\[\]]*)\]", r"\1", cmd)  # optional parts of a synopsis: given
+    for path, ours in PATHS.items():
+        cmd = cmd.replace(path, str(workdir / ours))
     words = [PLACEHOLDERS.get(w, w) for w in shlex.split(cmd)]
     how, why = (None, None) if SLOW else _bound(cmd)
     if how == "skip":
