@@ -90,6 +90,38 @@ def _num(x) -> str:
     return _e(f"{x:.6g}")
 
 
+#: units shown under their SI name (an energy integrated from a power in W over s is in J)
+_UNIT_NAMES = {"W.s": "J", "W s": "J", "Ws": "J"}
+
+
+def unit_text(unit) -> str:
+    """A unit as shown: ``W.s`` as ``J``, others as they are ("" for none)."""
+    return _UNIT_NAMES.get(unit or "", unit or "")
+
+
+def joules_text(text) -> str:
+    """Text with the energy unit W.s written J (the same unit)."""
+    import re
+
+    return re.sub(r"(?<![\w.])W\.s\b", "J", "" if text is None else str(text))
+
+
+def _short_path(p, base=None) -> str:
+    """``p`` relative to the result folder ``base`` or else to the working directory, where it lies
+    under one of them; otherwise as recorded."""
+    if not p:
+        return ""
+    path = Path(str(p))
+    if not path.is_absolute():
+        return str(p)
+    for root in ([Path(base)] if base is not None else []) + [Path.cwd()]:
+        try:
+            return str(path.resolve().relative_to(root.resolve()))
+        except (ValueError, OSError):
+            continue
+    return str(p)
+
+
 def _table(header, rows, classes=None, num_cols=()) -> str:
     out = ["<table><thead><tr>" + "".join(f"<th>{_e(h)}</th>" for h in header) + "</tr></thead><tbody>"]
     for i, r in enumerate(rows):
@@ -172,13 +204,14 @@ def _expectation_section(summary: dict) -> list[str]:
     results = expectations(summary)
     if not results:
         return []
-    rows = [(_e(r.status.upper()), _e(r.name), _e(r.value), _e(r.bound), _e(r.message)) for r in results]
+    rows = [(_e(r.status.upper()), _e(r.name), _e(joules_text(r.value)), _e(joules_text(r.bound)), _e(joules_text(r.message)))
+            for r in results]
     return ["<h2>Expectations</h2>", f'<p class="verdict">{_e(summary_line(results))}</p>',
             _table(("status", "expectation", "value", "bound", "message"), rows,
                    classes=[r.status for r in results])]
 
 
-def _provenance_rows(prov: dict, extra=()) -> list[tuple]:
+def _provenance_rows(prov: dict, extra=(), base=None) -> list[tuple]:
     rows = [("package version", _e(prov.get("package_version") or _version())),
             ("git revision", _e(prov.get("git_revision") or "unknown (not a git checkout)")),
             ("per-step code", _e(prov.get("per_step_code") or "not recorded"))]
@@ -186,7 +219,7 @@ def _provenance_rows(prov: dict, extra=()) -> list[tuple]:
     fmus = prov.get("fmus") or {}
     if fmus:
         rows.append(("FMUs (build id = GUID)", "<br>".join(
-            f"{_e(n)}: <code>{_e(v.get('file'))}</code> {_e(v.get('guid') or 'guid unknown')}"
+            f"{_e(n)}: <code>{_e(_short_path(v.get('file'), base))}</code> {_e(v.get('guid') or 'guid unknown')}"
             for n, v in fmus.items())))
     return rows
 
@@ -212,9 +245,15 @@ def write_run_report(folder) -> Path:
     rows = []
     for name, value in s["metrics"].items():
         d = defs.get(name, {})
-        rows.append((_e(name), _num(value), _e(d.get("unit") or ""), _e(_describe_metric(d))))
+        unit = _e(unit_text(d.get("unit")))
+        if isinstance(value, dict):  # a table of its own: one row per term, the definition on the first
+            for i, (k, v) in enumerate(value.items()):
+                rows.append((f"{_e(name)}: <code>{_e(k)}</code>", _num(v), unit,
+                             _e(_describe_metric(d)) if i == 0 else ""))
+            continue
+        rows.append((_e(name), _num(value), unit, _e(_describe_metric(d))))
     prov = s.get("provenance", {})
-    settings = [("scenario file", f"<code>{_e(prov.get('scenario_file') or s.get('source'))}</code>"),
+    settings = [("scenario file", f"<code>{_e(_short_path(prov.get('scenario_file') or s.get('source'), folder))}</code>"),
                 ("overrides", _e(json.dumps(prov.get("overrides", s.get("overrides")) or {}))),
                 ("backend / algorithm", _e(f"{s.get('backend')} / {s.get('algorithm')}")),
                 ("step / stop time", _e(f"{s.get('step'):g} s / {s.get('stop_time'):g} s")
@@ -229,7 +268,7 @@ def write_run_report(folder) -> Path:
             "<h2>Summary</h2>", _table(("metric", "value", "unit", "definition"), rows, num_cols=(1,))]
     body += _expectation_section(s)
     body += _plots(folder, s.get("files", sorted(p.name for p in folder.glob("*.png"))))
-    body += ["<h2>Provenance</h2>", _table(("item", "value"), _provenance_rows(prov, settings))]
+    body += ["<h2>Provenance</h2>", _table(("item", "value"), _provenance_rows(prov, settings, folder))]
     files = [n for n in s.get("files", []) if n != REPORT]
     if files:
         body.append("<p>Files of this result: " + ", ".join(f"<code>{_e(n)}</code>" for n in files) + "</p>")

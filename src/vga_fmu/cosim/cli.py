@@ -160,6 +160,7 @@ def cmd_run(args) -> int:
 
 def _run(args) -> int:
     from . import CosimError, ScenarioError, load_scenario, run_scenario
+    from ..report import unit_text
     from .outdir import OutputError, check_out_dir
 
     try:
@@ -198,7 +199,7 @@ def _run(args) -> int:
           f"stop {sc.stop_time:g} s, {rtf_text(s['real_time_factor'])}")
     print(f"  per-step code: {s['provenance']['per_step_code']}")
     for name, value in res.metrics.items():
-        unit = s["metric_definitions"][name]["unit"] or ""
+        unit = unit_text(s["metric_definitions"][name]["unit"])
         if isinstance(value, dict):  # an energy split: one line per term
             print(f"  {name}: " + ", ".join(f"{k} {v:.6g}" for k, v in value.items()) + f" [{unit}]")
             continue
@@ -214,8 +215,10 @@ def _report_expectations(results) -> int:
     if not results:
         return 0
     print("expectations:")
+    from ..report import joules_text
+
     for r in results:
-        print(f"  {format_line(r)}")
+        print(f"  {joules_text(format_line(r))}")
     print(f"  {summary_line(results)}")
     return exit_status(results)
 

@@ -125,8 +125,10 @@ def run_all(paths, *, backend="fmu", overrides=None, out=None, fmu_dir=None, plo
 
 def _print(rep: ScenarioReport, stream) -> None:
     print(f"{rep.path} ({rep.name}" + (f", {rep.seconds:.1f} s)" if rep.seconds else ")"), file=stream)
+    from ..report import joules_text
+
     for r in rep.results:
-        print(f"  {format_line(r)}", file=stream)
+        print(f"  {joules_text(format_line(r))}", file=stream)
     stream.flush()
 
 
