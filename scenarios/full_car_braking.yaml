@@ -78,12 +78,12 @@ plots:
   - file: braking_attitude.png
     title: "0.6 g braking: roll and pitch, passive vs VGA vs EM"
     panels:
-      - {y: [passive.roll, car.roll, em_car.roll], labels: [passive, VGA, EM], ylabel: "roll [rad]", floor: 1.0e-6}
-      - {y: [passive.pitch, car.pitch, em_car.pitch], labels: [passive, VGA, EM], ylabel: "pitch [rad]", floor: 1.0e-6}
+      - {y: [passive.roll, car.roll, em_car.roll], labels: [passive, VGA, EM], ylabel: "roll [mrad]", floor: 1.0e-3}
+      - {y: [passive.pitch, car.pitch, em_car.pitch], labels: [passive, VGA, EM], ylabel: "pitch [mrad]", floor: 1.0e-3}
   - file: braking_power.png
     title: "0.6 g braking: electrical power per corner (mean over each 1 ms step)"
     panels:
-      - {y: [vga_FL.P_elec, vga_FR.P_elec, vga_RL.P_elec, vga_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "VGA power [W]", title: "VGA (symmetric log scale: linear within 1 % of the peak)", yscale: symlog}
+      - {y: [vga_FL.P_elec, vga_FR.P_elec, vga_RL.P_elec, vga_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "VGA power [W]", title: "VGA", yscale: clipped}
       - {y: [em_FL.P_elec, em_FR.P_elec, em_RL.P_elec, em_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "EM power [W]", title: "EM (negative: regenerated)"}
   - file: braking_energy.png
     title: "0.6 g braking: energy per corner, VGA vs EM"

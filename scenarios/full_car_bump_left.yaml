@@ -46,8 +46,8 @@ plots:
   - file: bump_left_attitude.png
     title: "50 mm bump, left wheels, 30 km/h: roll and pitch, passive vs VGA vs EM"
     panels:
-      - {y: [passive.roll, car.roll, em_car.roll], labels: [passive, VGA, EM], ylabel: "roll [rad]", floor: 1.0e-6}
-      - {y: [passive.pitch, car.pitch, em_car.pitch], labels: [passive, VGA, EM], ylabel: "pitch [rad]", floor: 1.0e-6}
+      - {y: [passive.roll, car.roll, em_car.roll], labels: [passive, VGA, EM], ylabel: "roll [mrad]", floor: 1.0e-3}
+      - {y: [passive.pitch, car.pitch, em_car.pitch], labels: [passive, VGA, EM], ylabel: "pitch [mrad]", floor: 1.0e-3}
       - {y: [passive.a_seat, car.a_seat, em_car.a_seat], labels: [passive, VGA, EM], ylabel: "seat acceleration [m/s2]"}
   - file: bump_left_power.png
     title: "50 mm bump, left wheels, 30 km/h: electrical power per corner"

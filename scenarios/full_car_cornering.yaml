@@ -81,13 +81,13 @@ plots:
   - file: cornering_attitude.png
     title: "0.5 g cornering: roll and pitch, passive vs VGA vs EM"
     panels:
-      - {y: [passive.roll, car.roll, em_car.roll], labels: [passive, VGA, EM], ylabel: "roll [rad]", floor: 1.0e-6}
-      - {y: [passive.pitch, car.pitch, em_car.pitch], labels: [passive, VGA, EM], ylabel: "pitch [rad]", floor: 1.0e-6}
+      - {y: [passive.roll, car.roll, em_car.roll], labels: [passive, VGA, EM], ylabel: "roll [mrad]", floor: 1.0e-3}
+      - {y: [passive.pitch, car.pitch, em_car.pitch], labels: [passive, VGA, EM], ylabel: "pitch [mrad]", floor: 1.0e-3}
   - file: cornering_power.png
     title: "0.5 g cornering: electrical power per corner (mean over each 1 ms step)"
     panels:
-      - {y: [vga_FL.P_elec, vga_FR.P_elec, vga_RL.P_elec, vga_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "VGA power [W]", title: "VGA (symmetric log scale: linear within 1 % of the peak)", yscale: symlog}
-      - {y: [em_FL.P_elec, em_FR.P_elec, em_RL.P_elec, em_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "EM power [W]", title: "EM (negative: regenerated)"}
+      - {y: [vga_FL.P_elec, vga_FR.P_elec, vga_RL.P_elec, vga_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "VGA power [W]", title: "VGA", yscale: clipped}
+      - {y: [em_FL.P_elec, em_FR.P_elec, em_RL.P_elec, em_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "EM power [W]", title: "EM"}
   - file: cornering_energy.png
     title: "0.5 g cornering: energy per corner, VGA vs EM"
     panels:
@@ -96,7 +96,7 @@ plots:
     title: "0.5 g cornering: the manoeuvre and the VGA's wishbone angles"
     panels:
       - {y: [car.a_y], ylabel: "lateral acceleration [m/s2]"}
-      - {y: [car.alpha_FL, car.alpha_FR, car.alpha_RL, car.alpha_RR], labels: [FL, FR, RL, RR], ylabel: "alpha [rad]"}
+      - {y: [car.alpha_FL, car.alpha_FR, car.alpha_RL, car.alpha_RR], labels: [FL, FR, RL, RR], ylabel: "alpha [mrad]"}
   - file: cornering_energy_split.png
     title: "0.5 g cornering: bus energy by term"
     panels:

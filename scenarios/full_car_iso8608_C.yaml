@@ -122,8 +122,8 @@ plots:
   - file: iso8608_C_attitude.png
     title: "ISO 8608 class C, 80 km/h: roll and pitch, passive vs VGA vs EM"
     panels:
-      - {y: [passive.roll, car.roll, em_car.roll], labels: [passive, VGA, EM], ylabel: "roll [rad]", floor: 1.0e-6}
-      - {y: [passive.pitch, car.pitch, em_car.pitch], labels: [passive, VGA, EM], ylabel: "pitch [rad]", floor: 1.0e-6}
+      - {y: [passive.roll, car.roll, em_car.roll], labels: [passive, VGA, EM], ylabel: "roll [mrad]", floor: 1.0e-3}
+      - {y: [passive.pitch, car.pitch, em_car.pitch], labels: [passive, VGA, EM], ylabel: "pitch [mrad]", floor: 1.0e-3}
   - file: iso8608_C_power.png
     title: "ISO 8608 class C, 80 km/h: electrical power per corner (mean over each 1 ms step; the means per corner: iso8608_C_energy.png)"
     panels:

@@ -103,6 +103,17 @@ def short_number(x: float, fmt: str = "g") -> str:
     return re.sub(r"e([+-])0*(\d)", lambda m: f"e{'-' if m.group(1) == '-' else ''}{m.group(2)}", format(x, fmt))
 
 
+def below_floor_text(ylabel: str, floor: float, peak: float | None = None) -> str:
+    """``no <quantity> (< <floor> <unit>; largest |value| <peak> <unit>: numerical noise)``: what a
+    panel under its floor would have shown, as one line."""
+    what, unit = split_label(ylabel)
+    u = f" {unit}" if unit else ""
+    text = f"no {what} (< {short_number(floor)}{u}"
+    if peak is not None:
+        text += f"; largest |value| {short_number(peak, '.1g')}{u}: numerical noise"
+    return text + ")"
+
+
 def say_below_floor(ax, ylabel: str, floor: float, peak: float | None = None) -> str:
     """Replace the data of ``ax`` with the sentence ``no <quantity> (< <floor> <unit>)``; returns it."""
     what, unit = split_label(ylabel)

@@ -69,23 +69,31 @@ def split(data, components, sel=None) -> dict:
 
 def plot_splits(ax, splits: dict) -> None:
     """Stacked bars of the terms of (A1), one bar per split (``label -> split``): positive terms up,
-    negative ones down, the bus energy as a black marker with its value."""
+    negative ones down, the bus energy as a black marker with its value and the residual in J. The
+    legend lists the terms that can be seen (at least 1 % of the largest bar); the others are named
+    under the axes with their largest magnitude."""
     labels = list(splits)
     x = np.arange(len(labels))
     up, down = np.zeros(len(labels)), np.zeros(len(labels))
+    span = max([1e-300] + [abs(splits[lb].get("bus", 0.0)) for lb in labels]
+               + [sum(abs(splits[lb].get(k, 0.0)) for k, _ in TERMS) for lb in labels])
+    hidden = []
     for j, (key, _) in enumerate(TERMS):
         vals = np.array([splits[lb].get(key, 0.0) for lb in labels])
         if not np.any(vals):
             continue
+        seen = float(np.max(np.abs(vals))) >= 0.01 * span
+        if not seen:
+            hidden.append(f"{key} {float(np.max(np.abs(vals))):.2g} J")
         pos, neg = np.maximum(vals, 0.0), np.minimum(vals, 0.0)
-        ax.bar(x, pos, bottom=up, color=f"C{j}", label=key, width=0.55)
+        ax.bar(x, pos, bottom=up, color=f"C{j}", label=key if seen else f"_{key}", width=0.55)
         ax.bar(x, neg, bottom=down, color=f"C{j}", width=0.55)
         up += pos
         down += neg
     bus = [splits[lb]["bus"] for lb in labels]
     ax.plot(x, bus, "kD", label="bus energy")
     for xi, b, top, lb in zip(x, bus, up, labels):
-        ax.annotate(f"bus {b:.4g} J\nclosure {splits[lb]['closure']:.1e}", (xi, max(top, b)),
+        ax.annotate(f"bus {b:.4g} J\nresidual {splits[lb]['residual']:.1e} J", (xi, max(top, b)),
                     textcoords="offset points", xytext=(0, 4), fontsize="small", ha="center", va="bottom")
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xticks(x, labels)
@@ -94,6 +102,9 @@ def plot_splits(ax, splits: dict) -> None:
     ax.set_ylim(lo - 0.05 * (hi - lo), hi + 0.15 * (hi - lo))  # room for the labels and the lowest bar
     ax.set_ylabel("energy [J]")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    if hidden:
+        ax.text(1.03, 0.0, "too small to see:\n" + "\n".join(hidden), transform=ax.transAxes, fontsize="x-small",
+                va="bottom", ha="left", color="0.3")
     ax.grid(True, axis="y", alpha=0.3)
 
 

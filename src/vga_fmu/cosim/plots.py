@@ -15,8 +15,15 @@ sentence) from :mod:`vga_fmu.plotstyle`. A panel shows (its ``show`` key, docs/s
 ``yscale: symlog``: logarithmic beyond 1 % of the largest |value|, linear within (short peaks
 and a low holding level both readable).
 
-``floor``: when no series exceeds it (in the panel's unit), the panel says
-``no <quantity> (< floor unit)`` instead of drawing numerical noise.
+``yscale: clipped``: linear, the limits from the 0.5 % and 99.5 % points of the data (short
+start-up peaks do not set the scale; the title says how far they reach).
+
+``floor``: when no series exceeds it (in the panel's unit), the panel is not drawn: a line under
+the figure says ``no <quantity> (< floor unit)``, instead of a panel of numerical noise.
+
+A y label whose unit is a multiple of the variable's (``roll [mrad]`` of a variable in rad,
+``[deg]``, ``[mm]``, ``[kW]``, ``[kJ]``, ``[kN]``) scales the series to it. Series that coincide
+(within 1 % of the panel's range) get markers at staggered points, so that none hides another.
 """
 
 from __future__ import annotations
@@ -26,6 +33,12 @@ from pathlib import Path
 import numpy as np
 
 from .. import plotstyle as S
+
+
+#: (variable unit, axis unit) -> factor: a y label in the axis unit scales the series
+SCALES = {("rad", "mrad"): 1e3, ("rad", "deg"): 180.0 / np.pi, ("m", "mm"): 1e3, ("W", "kW"): 1e-3,
+          ("J", "kJ"): 1e-3, ("N", "kN"): 1e-3, ("rad/s", "deg/s"): 180.0 / np.pi}
+MARKERS = ("o", "s", "^", "D", "v", "P")
 
 
 def _label(scenario, ref: str) -> str:
@@ -108,12 +121,13 @@ def _panel_series(scenario, data, panel):
         return (tt, out, "time [s] (the end of the averaging window)",
                 f"{'Wk RMS' if show == 'running_wk_rms' else 'RMS'} of {what}" + (f" [{u}]" if u else ""),
                 f"running {kind} from {t0:g} s")
+    k = SCALES.get((unit, u), 1.0) if show == "time" else 1.0
     sel = slice(None)
     if panel.get("window"):
         a, b = panel["window"]
         sel = (t >= a - 1e-12) & (t <= b + 1e-12)
     title = f"{panel['window'][0]:g}-{panel['window'][1]:g} s" if panel.get("window") else ""
-    return (t[sel], [data[y][sel] for y in ys], "time [s]",
+    return (t[sel], [k * data[y][sel] for y in ys], "time [s]",
             base if u is None or "[" in base else f"{base} [{u}]", title)
 
 
@@ -130,6 +144,48 @@ def _bars(scenario, ax, data, panel) -> None:
     ax.grid(True, axis="y", alpha=0.3)
 
 
+def _coinciding(series) -> set[int]:
+    """Indices of the series that lie within 1 % of the panel's range of another series."""
+    finite = [np.asarray(v, dtype=float) for v in series]
+    lo = min((float(np.nanmin(v)) for v in finite if v.size), default=0.0)
+    hi = max((float(np.nanmax(v)) for v in finite if v.size), default=0.0)
+    tol = 0.01 * (hi - lo) if hi > lo else 0.0
+    out = set()
+    for i in range(len(finite)):
+        for j in range(i + 1, len(finite)):
+            a, b = finite[i], finite[j]
+            if a.shape == b.shape and a.size and float(np.nanmax(np.abs(a - b))) <= tol:
+                out |= {i, j}
+    return out
+
+
+def _clip(ax, series, x) -> str:
+    """Linear limits from the 0.5 % and 99.5 % points of all series; the title text for the peaks."""
+    allv = np.concatenate([np.asarray(v, dtype=float) for v in series if len(v)])
+    lo, hi = np.nanpercentile(allv, [0.5, 99.5])
+    pad = 0.15 * (hi - lo if hi > lo else max(abs(hi), 1.0))
+    lo, hi = lo - pad, hi + pad
+    ax.set_ylim(lo, hi)
+    top, bot = float(np.nanmax(allv)), float(np.nanmin(allv))
+    if top <= hi and bot >= lo:
+        return ""
+    parts = []
+    if top > hi:
+        i = int(np.nanargmax(np.max(np.vstack([np.asarray(v, float) for v in series]), axis=0)))
+        parts.append(f"up to {top:.3g} at {float(x[i]):.3g} s")
+    if bot < lo:
+        i = int(np.nanargmin(np.min(np.vstack([np.asarray(v, float) for v in series]), axis=0)))
+        parts.append(f"down to {bot:.3g} at {float(x[i]):.3g} s")
+    return "short peaks off scale: " + ", ".join(parts)
+
+
+def _plain_ticks(ax) -> None:
+    """Tick labels of a symlog axis as plain numbers (100, 10, 0, -10), not powers."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+
+
 def write_plots(scenario, data, out_dir: Path) -> list[Path]:
     """Write every plot of ``scenario`` into ``out_dir``; return the files."""
     import matplotlib
@@ -139,14 +195,30 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
 
     files = []
     for plot in scenario.plots:
-        n = len(plot.panels)
+        # panels under their floor are not drawn: each gives a line under the figure instead
+        panels, notes, drawn = [], [], {}
+        for panel in plot.panels:
+            if panel.get("bars"):
+                panels.append(panel)
+                continue
+            got = _panel_series(scenario, data, panel)
+            floor = panel.get("floor")
+            if floor is not None and S.below_floor(got[1], float(floor)):
+                peak = max(float(np.nanmax(np.abs(v))) if np.size(v) else 0.0 for v in got[1])
+                notes.append(S.below_floor_text(got[3], float(floor), peak))
+                continue
+            panels.append(panel)
+            drawn[id(panel)] = got
+        if not panels:  # nothing above its floor: one panel says so
+            panels, notes = plot.panels[:1], []
+        n = len(panels)
         cols = min(n, getattr(plot, "columns", None) or n)
         rows = -(-n // cols)
-        fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.4 * rows), squeeze=False)
+        fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols if n > 1 else 6.4, 3.4 * rows), squeeze=False)
         for ax in axes.flat[n:]:
             ax.set_visible(False)
         label_sets = set()
-        for ax, panel in zip(axes.flat, plot.panels):
+        for ax, panel in zip(axes.flat, panels):
             if panel.get("bars") == "energy_split":  # stacked audit terms over the run, one bar per label
                 from ..analysis.energy import plot_splits, split
 
@@ -160,20 +232,28 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
             if panel.get("bars"):
                 _bars(scenario, ax, data, panel)
                 continue
-            x, series, xlabel, ylabel, shows = _panel_series(scenario, data, panel)
+            x, series, xlabel, ylabel, shows = drawn.get(id(panel)) or _panel_series(scenario, data, panel)
             labels = panel["labels"] or panel["y"]
             by_corner = len({S.car_of(lb, y) for lb, y in zip(labels, panel["y"])}) == 1 and \
                 all(S.corner_of(lb, y) for lb, y in zip(labels, panel["y"]))
             floor = panel.get("floor")
-            if floor is not None and S.below_floor(series, float(floor)):
+            clipped = ""
+            if id(panel) not in drawn and floor is not None:
                 peak = max(float(np.nanmax(np.abs(s))) if np.size(s) else 0.0 for s in series)
                 S.say_below_floor(ax, ylabel, float(floor), peak)
                 if len(x):
                     ax.set_xlim(x[0], x[-1])
             else:
+                same = _coinciding(series)
+                every = max(1, len(x) // 14)
                 for i, (y, s, lb) in enumerate(zip(panel["y"], series, labels)):
+                    mark = {}
+                    if i in same:  # staggered markers: each of the coinciding curves stays visible
+                        mark = dict(marker=MARKERS[i % len(MARKERS)], markevery=(i * every // max(len(series), 1),
+                                                                                 every),
+                                    ms=4.5, fillstyle="none", mew=1.0)
                     ax.plot(x, s, S.series_linestyle(lb, y, i, by_corner=by_corner), lw=1.1,
-                            color=S.series_colour(lb, y, i, by_corner=by_corner), label=lb)
+                            color=S.series_colour(lb, y, i, by_corner=by_corner), label=lb, **mark)
                 if (panel.get("show") or "time") == "psd":
                     ax.set_xscale("log")
                     ax.set_yscale("log")
@@ -183,6 +263,9 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
                 if panel.get("yscale") == "symlog":  # short peaks and a low level both readable
                     peak = max(float(np.nanmax(np.abs(s))) for s in series if len(s))
                     ax.set_yscale("symlog", linthresh=max(peak / 100.0, 1e-300))
+                    _plain_ticks(ax)
+                elif panel.get("yscale") == "clipped":
+                    clipped = _clip(ax, series, x)
                 if (panel.get("show") or "").startswith("running"):
                     # from zero, so that the ratio of the curves reads true; the first tenth of the
                     # window (an average over few samples) does not set the scale
@@ -194,6 +277,7 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ylabel)
             title = ", ".join(x for x in (panel["title"], shows) if x)
+            title = "\n".join(x for x in (title, clipped) if x)
             if title:
                 ax.set_title(title, fontsize="medium")
         # legends outside the data: one under the figure when every time/spectrum panel shows the
@@ -209,6 +293,9 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
         fig.tight_layout()
         if shared:
             S.legend_under_figure(fig, next(ax for ax in axes.flat[:n] if len(ax.get_lines()) > 1))
+        if notes:  # the panels not drawn, under everything
+            fig.text(0.5, -0.06 if shared else -0.01, "; ".join(notes), ha="center", va="top", fontsize="small",
+                     color="0.25", gid="below-floor-note")
         path = Path(out_dir) / plot.file
         S.save(fig, path)
         files.append(path)

@@ -22,9 +22,9 @@ def _panel_view(panel: dict, pp: str, P: _Problems) -> dict | None:
         ok = False
     view["show"] = show
     yscale = panel.get("yscale", "linear")
-    if yscale not in ("linear", "symlog"):
-        P.add(f"{pp}.yscale", f"must be 'linear' or 'symlog' (linear within 1 % of the largest |value|), "
-                              f"got {short(yscale)}")
+    if yscale not in ("linear", "symlog", "clipped"):
+        P.add(f"{pp}.yscale", f"must be 'linear', 'symlog' (linear within 1 % of the largest |value|) or "
+                              f"'clipped' (linear, short peaks off scale), got {short(yscale)}")
         ok = False
     view["yscale"] = yscale
 

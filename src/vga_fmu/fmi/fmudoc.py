@@ -42,8 +42,8 @@ BIBTEX = """@inproceedings{evers2008vga,
 _CSS = ("body{font-family:system-ui,Helvetica,Arial,sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;"
         "color:#222;line-height:1.4}table{border-collapse:collapse;width:100%}"
         "td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left;vertical-align:top;"
-        "overflow-wrap:anywhere}th{background:#f2f2f2}td.d{min-width:18em;overflow-wrap:normal}"
-        "td.n{white-space:nowrap}td.k{font-size:90%;color:#444;min-width:7em}td.r{min-width:8em}"
+        "overflow-wrap:break-word}th{background:#f2f2f2}td.d{min-width:12em}"
+        "td.u,td.s{white-space:nowrap}td.r{min-width:6em}td.k{font-size:90%;color:#444}"
         "code{overflow-wrap:anywhere}pre{background:#f6f6f6;padding:.6em;white-space:pre-wrap;"
         "overflow-wrap:anywhere}")
 
@@ -115,7 +115,7 @@ def render(model_description: bytes, slave_cls) -> str:
         step_text += f" Default experiment step: {default_step} s."
     rows = "\n".join(
         f"<tr><td class=\"n\">{_e(v['name'])}</td><td class=\"k\">{_e(v['causality'])}<br>{_e(v['variability'])}"
-        f"<br>{_e(v['type'])}</td><td>{_e(v['unit'])}</td><td>{_e(_num(v['start']))}</td>"
+        f"<br>{_e(v['type'])}</td><td class=\"u\">{_e(v['unit'])}</td><td class=\"s\">{_e(_num(v['start']))}</td>"
         f"<td class=\"r\">{_e(_range(v))}</td><td class=\"d\">{_e(v['description'])}</td></tr>"
         for v in _variables(root))
     description = root.get("description") or ""
@@ -135,8 +135,9 @@ needs a Python interpreter on the host (pythonfmu).</p>
 <p>{_e(step_text)}</p>
 <h2>Variables</h2>
 <p>SI units throughout; the range is the declared min to max (an input outside its range, or NaN, is
-refused with an error status and a logged reason); numbers to 6 significant digits.</p>
-<table><thead><tr><th>name</th><th>causality, variability, type</th><th>unit</th><th>start</th><th>range</th>
+refused with an error status and a logged reason); kind: causality, variability and type; numbers to 6
+significant digits.</p>
+<table><thead><tr><th>name</th><th>kind</th><th>unit</th><th>start</th><th>range</th>
 <th>description</th></tr></thead><tbody>
 {rows}
 </tbody></table>
