@@ -50,17 +50,28 @@ def test_documentation_in_the_built_fmu(fmu_paths, name):
     page = Rows(text)
     assert page.h1 == name
     header, rows = page.rows[0], {r[0]: dict(zip(page.rows[0], r)) for r in page.rows[1:]}
-    assert header[:5] == ["name", "causality", "variability", "type", "unit"]
+    assert header == ["name", "kind", "unit", "start", "range", "description"]
     for sv in md.iter("ScalarVariable"):
         row = rows[sv.get("name")]
         typ = next(iter(sv))
         assert row["unit"] == typ.get("unit", "") and row["description"] == sv.get("description")
-        assert (row["min"], row["max"]) == (typ.get("min", ""), typ.get("max", ""))
-        assert row["causality"] == sv.get("causality", "local")
+        lo, hi = typ.get("min"), typ.get("max")
+        if lo is None and hi is None:
+            assert row["range"] == ""
+        else:  # to 6 significant digits: 0.785398 for pi/4
+            a, b = row["range"].split(" to ")
+            for shown, declared in ((a, lo), (b, hi)):
+                if declared is not None:
+                    assert float(shown) == pytest.approx(float(declared), rel=1e-5) and len(shown) <= 12
+        if typ.get("start") is not None and typ.tag == "Real":
+            assert float(row["start"]) == pytest.approx(float(typ.get("start")), rel=1e-5, abs=1e-300)
+        assert row["kind"].startswith(sv.get("causality", "local"))
     assert len(rows) == len(list(md.iter("ScalarVariable")))
     assert md.get("guid") in text
     assert "doi:10.1109/IVS.2008.4621197" in text and "@inproceedings" in text
+    assert "<pre>" + name not in text  # no one-line <pre> repeating the introduction
     if name == "VgaActuator":
         assert "Validated for communication steps up to 0.001 s" in text
+        assert "What it is" in text and "control steps of at most <code>dt_control</code>" in text
     else:
         assert "Default experiment step" in text

@@ -49,6 +49,9 @@ def check_axes(png: Path) -> list[dict]:
         assert UNIT.search(ax["ylabel"]), f"{where}: y label {ax['ylabel']!r} without a unit"
         if ax["series"] > 1:
             assert len(ax["legend"]) >= ax["series"], f"{where}: {ax['series']} series, legend {ax['legend']}"
+        assert not ax["only_a_note"], f"{where}: a panel that only holds a note {ax['texts']}"
+        assert not ax["legend_over_data"], f"{where}: a legend over the data"
+        assert not ax["hidden_curves"], f"{where}: curves hidden under others {ax['hidden_curves']}"
     return meta
 
 
@@ -83,11 +86,31 @@ def test_below_floor_panels_say_so(tmp_path):
         data[y] = 1e-8 * np.sin(data["time"] * 40.0)  # numerical noise, as the cornering run gives
     files = write_plots(sc, data, tmp_path)
     meta = check_axes(tmp_path / "cornering_attitude.png")
-    roll, pitch = meta[0], meta[1]
-    assert not roll["below_floor"] and roll["series"] == 3
-    assert pitch["below_floor"] and pitch["series"] == 0
-    assert pitch["texts"][0].startswith("no pitch (< 1e-6 rad)")
+    (roll,) = meta  # the pitch panel is not drawn: a line under the figure says why
+    assert not roll["below_floor"] and roll["series"] == 3 and roll["ylabel"] == "roll [mrad]"
+    (note,) = S.read_plot_notes(tmp_path / "cornering_attitude.png")
+    assert note.startswith("no pitch (< 0.001 mrad; largest |value| 1e-5 mrad: numerical noise)")
     assert len(files) == len(sc.plots)
+
+
+def test_coinciding_curves_stay_visible_and_units_scale(tmp_path):
+    """Two cars with the same roll: markers keep both visible; the roll is drawn in mrad."""
+    sc = load_scenario(ROOT / "scenarios" / "full_car_cornering.yaml")
+    data = synthetic(sc)
+    data["em_car.roll"] = data["car.roll"]
+    write_plots(sc, data, tmp_path)
+    (roll, *_) = check_axes(tmp_path / "cornering_attitude.png")
+    assert roll["series"] == 3 and not roll["hidden_curves"]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1], "-", label="a")
+    ax.plot([0, 1], [0, 1], "-", label="b")  # the same look: the check sees it
+    assert S.axes_metadata(fig)[0]["hidden_curves"] == [["a", "b"]]
+    plt.close(fig)
 
 
 def test_paper_figures_are_labelled(tmp_path):

@@ -129,7 +129,7 @@ def test_run_report(run_dir):
     summary = page.table_after("Summary")
     for name, value in res.metrics.items():
         unit = res.summary["metric_definitions"][name]["unit"] or ""
-        assert summary[name][1] == f"{value:.6g}" and summary[name][2] == unit
+        assert summary[name][1] == f"{value:.6g}" and summary[name][2] == ("J" if unit == "W.s" else unit)
     # the plots are the PNGs of the folder, byte for byte
     assert [base64.b64decode(i["src"].split(",", 1)[1]) for i in page.images] == [(out / "fig11.png").read_bytes()]
     prov = page.table_after("Provenance")

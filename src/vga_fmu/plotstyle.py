@@ -166,8 +166,56 @@ def axes_metadata(fig) -> list[dict]:
             "legend": [t.get_text() for t in lg.get_texts()] if lg else fig_legend,
             "below_floor": ax.get_gid() == "below-floor",
             "texts": [t.get_text() for t in ax.texts],
+            "hidden_curves": _hidden_curves(series, ax.get_yscale() == "log"),
+            "legend_over_data": _legend_over(fig, ax),
+            "only_a_note": not series and n_bars == 0 and not ax.patches and bool(ax.texts),
         })
     return out
+
+
+def _hidden_curves(lines, log: bool = False) -> list[list[str]]:
+    """Pairs of curves of one axes that coincide (within 1 % of their range; of their decades on a
+    log axis) and neither has markers, or both look the same (line style, marker, colour): one hides
+    the other."""
+    import numpy as np
+
+    def y(ln):
+        v = np.asarray(ln.get_ydata(), dtype=float)
+        return np.log10(np.where(v > 0, v, np.nan)) if log else v
+
+    data = [(ln, y(ln)) for ln in lines]
+    xs = {id(ln): np.asarray(ln.get_xdata(), dtype=float) for ln in lines}
+    vals = [d for _, d in data if d.size]
+    if not vals:
+        return []
+    lo, hi = min(float(np.nanmin(v)) for v in vals), max(float(np.nanmax(v)) for v in vals)
+    tol = 0.01 * (hi - lo)
+    out = []
+    for i, (a, ya) in enumerate(data):
+        for b, yb in data[i + 1:]:
+            if ya.shape != yb.shape or not ya.size or xs[id(a)].shape != xs[id(b)].shape \
+                    or not np.array_equal(xs[id(a)], xs[id(b)]) or float(np.nanmax(np.abs(ya - yb))) > tol:
+                continue
+            if (a.get_linestyle(), a.get_marker(), a.get_color()) == (b.get_linestyle(), b.get_marker(), b.get_color()) \
+                    or (a.get_marker() in (None, "None", "") and b.get_marker() in (None, "None", "")):
+                out.append([str(a.get_label()), str(b.get_label())])
+    return out
+
+
+def _legend_over(fig, ax) -> bool:
+    """Whether a legend (the axes' or the figure's) covers part of the axes' data area."""
+    try:
+        r = fig.canvas.get_renderer()
+    except AttributeError:  # a canvas without a renderer: nothing drawn, nothing to check
+        return False
+    box = ax.get_window_extent(r)
+    for lg in [ax.get_legend()] + list(fig.legends):
+        if lg is None:
+            continue
+        lb = lg.get_window_extent(r)
+        if lb.x0 < box.x1 - 1 and lb.x1 > box.x0 + 1 and lb.y0 < box.y1 - 1 and lb.y1 > box.y0 + 1:
+            return True
+    return False
 
 
 def save(fig, path, dpi: int = 110):
@@ -177,11 +225,21 @@ def save(fig, path, dpi: int = 110):
 
     import matplotlib.pyplot as plt
 
-    meta = {META_KEY: json.dumps({"axes": axes_metadata(fig)})}
+    fig.canvas.draw()  # the layout final: legends and axes where the PNG has them
+    meta = {META_KEY: json.dumps({"axes": axes_metadata(fig), "notes": [t.get_text() for t in fig.texts if t.get_gid() == "below-floor-note"]})}
     buf = _io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", metadata=meta)
     plt.close(fig)
     return write_bytes_atomic(path, buf.getvalue())
+
+
+def read_plot_notes(path) -> list[str]:
+    """The figure-level lines a PNG written by :func:`save` carries (e.g. the panels under their floor)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        text = im.info.get(META_KEY)
+    return json.loads(text).get("notes", []) if text else []
 
 
 def read_axes_metadata(path) -> list[dict]:

@@ -41,8 +41,8 @@ BIBTEX = """@inproceedings{evers2008vga,
 # width and long names and numbers wrap inside their cells, so nothing overflows the page
 _CSS = ("body{font-family:system-ui,Helvetica,Arial,sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;"
         "color:#222;line-height:1.4}table{border-collapse:collapse;width:100%}"
-        "td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left;vertical-align:top;"
-        "overflow-wrap:break-word}th{background:#f2f2f2}td.d{min-width:12em}"
+        "td,th{border:1px solid #ccc;padding:.2em .4em;text-align:left;vertical-align:top;"
+        "overflow-wrap:break-word}th{background:#f2f2f2}td.d{min-width:11em}"
         "td.u,td.s{white-space:nowrap}td.r{min-width:6em}td.k{font-size:90%;color:#444}"
         "code{overflow-wrap:anywhere}pre{background:#f6f6f6;padding:.6em;white-space:pre-wrap;"
         "overflow-wrap:anywhere}")
