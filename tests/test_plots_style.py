@@ -199,3 +199,16 @@ def test_panel_view_keys_are_checked(tmp_path):
     msg = str(e.value)
     for key in ("plots[0].columns", "show", "window", "floor"):
         assert key in msg, msg
+
+
+def test_reference_png_few_large_panels_constants_in_text(fmu_paths, tmp_path):
+    """vga-fmu reference's PNG: one panel per unit, no curve hidden, the constant signals named."""
+    from vga_fmu.reference import write_reference
+
+    files = write_reference(fmu_paths["VgaActuator"], tmp_path)
+    png = next(f for f in files if f.suffix == ".png")
+    meta = check_axes(png)
+    assert 4 <= len(meta) <= 12
+    (note,) = S.read_plot_notes(png)
+    assert note.startswith("constant over the run:") and "alpha = 0 rad (input)" in note
+    assert "E_dump = 0 J (output)" in note and "saturated = 0 1 (output)" in note

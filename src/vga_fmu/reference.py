@@ -417,8 +417,11 @@ def write_reference(fmu_path, out_dir) -> list[Path]:
 
 
 def _plot(md, recipe: Recipe, inputs, result) -> bytes:
-    """PNG of the reference run: one small panel per input (dashed) and per output."""
+    """PNG of the reference run: one panel per unit (its inputs dashed, its outputs solid, a legend
+    under it), two panels a row; the signals that stay constant are listed in a line under the
+    panels with their value instead of a flat line each."""
     import io
+    import json
     import textwrap
 
     import matplotlib
@@ -426,26 +429,50 @@ def _plot(md, recipe: Recipe, inputs, result) -> bytes:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    from . import plotstyle as S
+    from .cosim.plots import MARKERS, _coinciding
+
     units = _units(md)
-    series = [(inputs, n, "--") for n in (inputs.dtype.names[1:] if inputs is not None else ())]
-    series += [(result, n, "-") for n in result.dtype.names[1:]]
-    cols = 4
-    rows = -(-len(series) // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.3 * rows), squeeze=False)
-    for ax, (data, name, style) in zip(axes.flat, series):
-        ax.plot(data["time"], data[name], style, lw=1.0, color="C1" if style == "--" else "C0")
-        kind = "input" if style == "--" else "output"
-        ax.set_title(f"{name} [{units.get(name) or '-'}] ({kind})", fontsize="small")
+    series = [(inputs, n, "--", "input") for n in (inputs.dtype.names[1:] if inputs is not None else ())]
+    series += [(result, n, "-", "output") for n in result.dtype.names[1:]]
+    flat, groups = [], {}
+    for data, name, style, kind in series:
+        v = np.asarray(data[name], dtype=float)
+        if v.size and float(np.nanmax(v) - np.nanmin(v)) <= 1e-12 * max(1.0, float(np.nanmax(np.abs(v)))):
+            flat.append(f"{name} = {v[0]:.6g}{' ' + units[name] if units.get(name) else ''} ({kind})")
+        else:
+            groups.setdefault(units.get(name) or "1", []).append((data, name, style, kind))
+    n = max(1, len(groups))
+    cols = 2 if n > 1 else 1
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6.4 * cols, 3.3 * rows), squeeze=False)
+    for ax, (unit, members) in zip(axes.flat, groups.items()):
+        same = _coinciding([m[0][m[1]] for m in members])
+        every = max(1, len(result) // 14)
+        for i, (data, name, style, kind) in enumerate(members):
+            mark = dict(marker=MARKERS[i % len(MARKERS)], markevery=(i * every // len(members), every), ms=4.5,
+                        fillstyle="none") if i in same else {}  # coinciding curves: staggered markers
+            ax.plot(data["time"], data[name], style, lw=1.2, color=f"C{i % 10}",
+                    label=f"{name} ({kind})" if kind == "input" else name, **mark)
+        ax.set_ylabel(f"[{unit}]" if len(members) > 1 else f"{members[0][1]} [{unit}]")
+        ax.set_xlabel("time [s]")
         ax.grid(True, alpha=0.3)
-        ax.tick_params(labelsize="x-small")
-    for ax in list(axes.flat)[len(series):]:
+        ax.set_xlim(float(result["time"][0]), float(result["time"][-1]))
+        ax.set_title(", ".join(m[1] for m in members), fontsize="medium")
+        if len(members) > 1:
+            S.legend_below(ax, ncol=min(len(members), 4))
+    for ax in list(axes.flat)[len(groups):]:
         ax.set_visible(False)
-    for ax in list(axes.flat)[max(0, len(series) - cols):len(series)]:
-        ax.set_xlabel("time [s]", fontsize="small")
-    fig.suptitle(textwrap.fill(f"{md.modelName} reference: {recipe.why}", 150), fontsize="small")
+    fig.suptitle(textwrap.fill(f"{md.modelName} reference: {recipe.why}", 110), fontsize="medium")
     fig.tight_layout()
+    if flat:
+        fig.text(0.5, 0.0, textwrap.fill("constant over the run: " + "; ".join(flat), 150), ha="center", va="top",
+                 fontsize="small", color="0.25", gid="below-floor-note")
+    fig.canvas.draw()
+    meta = {S.META_KEY: json.dumps({"axes": S.axes_metadata(fig),
+                                    "notes": [t.get_text() for t in fig.texts if t.get_gid() == "below-floor-note"]})}
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight", metadata=meta)
     plt.close(fig)
     return buf.getvalue()
 
