@@ -262,7 +262,7 @@ def write_run_report(folder) -> Path:
                 ("wall time: build / run / total", _e(" / ".join(
                     f"{s[k]:.2f} s" if isinstance(s.get(k), (int, float)) else "-"
                     for k in ("wall_time_build_s", "wall_time_run_s", "wall_time_total_s")))),
-                ("real-time factor", _num(s.get("real_time_factor"))),
+                ("real-time factor (simulated s per wall s)", _num(s.get("real_time_factor"))),
                 ("Python", _e(s.get("python")))]
     body = [f"<h1>{_e(s.get('scenario'))}</h1>", f"<p>{_e(s.get('description') or '')}</p>",
             "<h2>Summary</h2>", _table(("metric", "value", "unit", "definition"), rows, num_cols=(1,))]
