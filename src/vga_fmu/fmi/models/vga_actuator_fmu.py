@@ -82,8 +82,8 @@ class VgaActuator(VgaSlave):
         d = act.drive
         F_ref, alpha = self.inputs_now()
         self.F_act, _, g_ref, _, self.U, _ = act.outputs(F_ref, alpha)  # as Actuator.evaluate
-        self.F_min, self.F_max = act.reach(alpha)
-        why = act.saturation(F_ref, alpha, g_ref, self._why != 0)
+        why = act.saturation(F_ref, alpha, g_ref, self._why != 0)  # Actuator.reach(alpha) on the way
+        self.F_min, self.F_max = act._F_min, act._F_max
         self.saturated = 1.0 if why else 0.0
         if why and not self._why:  # an episode starts; it lasts until the actuator can follow again
             self._cannot_follow(why, F_ref, alpha)
