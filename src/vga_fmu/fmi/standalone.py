@@ -368,13 +368,16 @@ def main(argv=None) -> int:
 
     ap = argparse.ArgumentParser(description="Build standalone vga-fmu FMUs (own Python runtime)")
     ap.add_argument("names", nargs="*")
-    ap.add_argument("-o", "--out", default="fmus")
+    ap.add_argument("-o", "--out", default=None,
+                    help="output folder, the FMUs written into it (default: fmus/standalone, with --fmi 3: "
+                         "fmus/fmi3/standalone)")
     ap.add_argument("--fmi", choices=("2", "3"), default="2")
     ap.add_argument("-f", "--force", action="store_true", help="rebuild the ordinary FMUs too")
     args = ap.parse_args(argv)
-    out = default_out(Path(args.out) / "fmi3" if args.fmi == "3" else args.out)
+    ordinary = Path("fmus") / "fmi3" if args.fmi == "3" else Path("fmus")  # the ordinary builds they come from
+    out = Path(args.out) if args.out is not None else default_out(ordinary)
     try:
-        paths = build_all(out, args.names or None, args.force, fmi=args.fmi)
+        paths = build_all(out, args.names or None, args.force, ordinary_dir=ordinary, fmi=args.fmi)
     except (StandaloneError, ValueError) as e:
         print(f"vga-fmu build --standalone: {e}", file=sys.stderr)
         return 2
