@@ -378,6 +378,6 @@ def test_the_documented_limits_are_the_code_s():
     text = (Path(__file__).resolve().parent.parent / "docs" / "contract.md").read_text()
     assert f"`--timeout SECONDS` (default {CHECK_TIMEOUT:g} s)" in text
     assert f"`--fmu-timeout SECONDS` (default {FMU_TIMEOUT:g} s)" in text
-    assert f"more than {MAX_REFERENCE_STEPS:,} output steps".replace(",", " ") in text
+    assert f"more than {MAX_STEPS:,} output steps".replace(",", " ") in text
     assert f"over {MAX_MODEL_DESCRIPTION_BYTES >> 20} MiB" in text
     assert f"{MAX_UNPACKED_BYTES >> 30} GiB unpacked or {MAX_MEMBERS:,} members".replace(",", " ") in text
