@@ -22,8 +22,13 @@ def test_converter_losses_and_regeneration_by_hand():
     p = Bus()
     c = Converter(p)
     I = 20.0
-    hand = p.P_idle + 2 * p.R_on * I * I + p.U_bus * p.f_sw * p.t_sw * I  # (B1)
+    hand = p.P_idle + (2 * p.R_on + p.R_series) * I * I + p.U_bus * p.f_sw * p.t_sw * I  # (B1)
     assert c.loss_power(I) == pytest.approx(hand, rel=1e-14)
+    # the same with the shipped values by hand: 1 W idle, (4 + 5) mOhm x 400 A2 = 3.6 W conduction
+    # (1.6 W switches, 2.0 W shunt, board and cable), 48 V x 20 kHz x 100 ns x 20 A = 1.92 W switching
+    assert hand == pytest.approx(1.0 + 3.6 + 1.92, rel=1e-12)
+    # (B5): the bridge at full duty gives the bus less the drop of switches and series resistance
+    assert c.U_limit(I) == pytest.approx(48.0 - 0.009 * 20.0, rel=1e-14) and c.U_limit(-I) == c.U_limit(I)
     assert c.loss_power(-I) == c.loss_power(I)  # generating costs the same losses
     assert c.loss_power(0.0) == p.P_idle
     c.sample(1.0, I, I, 1e-3)  # 1000 W at the terminals for 1 ms

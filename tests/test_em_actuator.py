@@ -44,19 +44,50 @@ def test_motion_against_the_force_regenerates():
 
 def test_current_loop_is_first_order_at_omega_c_and_respects_the_limits():
     """The PI's zero cancels R/L: a step of the reference gives I_ref (1 - exp(-omega_c t)) (to the
-    sampling); a reference beyond I_max is bounded and the voltage never exceeds U_max."""
+    sampling; a 3 A step, whose first voltage P_em 3 A = 38 V stays below the bus); a reference
+    beyond I_max is bounded and the voltage never exceeds the limit (M2a), the bus less the drop."""
     wc = P.I_em / P.R_em
     a = EmActuator()
     for k in range(1, 6):
-        a.advance(F0 + 1000.0, 0.0, 1e-3)
-        assert a.I == pytest.approx(10.0 * (1 - math.exp(-wc * k * 1e-3)), abs=0.25)  # 2.5 %: the sampled loop lags the continuous one
+        a.advance(F0 + 300.0, 0.0, 1e-3)
+        assert a.I == pytest.approx(3.0 * (1 - math.exp(-wc * k * 1e-3)), abs=0.075)  # 2.5 %: the sampled loop lags the continuous one
     b = EmActuator()
     Us = []
     for _ in range(100):
+        b.advance(F0 + 1e5, 0.0, 1e-3)
+        Us.append(b.U)
+    assert b.I == pytest.approx(P.I_max_em, rel=1e-3) and max(map(abs, Us)) <= 48.0
+    assert b.F_act() == pytest.approx(F0 + P.K_em * P.I_max_em, rel=1e-3)
+    # moving at 0.3 m/s the back EMF takes 30 V of the bus: I = (U_bus - K v) / (R + 2 R_on + R_series)
+    for _ in range(300):
         b.advance(F0 + 1e5, 0.3, 1e-3)
         Us.append(b.U)
-    assert b.I == pytest.approx(P.I_max_em, rel=1e-3) and max(map(abs, Us)) <= P.U_max_em
-    assert b.F_act() == pytest.approx(F0 + P.K_em * P.I_max_em, rel=1e-3)
+    assert b.I == pytest.approx((48.0 - 30.0) / (1.0 + 0.009), rel=1e-6) and max(map(abs, Us)) <= 48.0
+
+
+def test_the_bus_limits_the_terminal_voltage():
+    """(M2a) with (B5) of the converter: at K_m = 50 N/sqrt(W) (R_em = 4 Ohm) holding 1230 N needs
+    R_em 12.3 A = 49.2 V, above the 48 V bus; the voltage saturates at U_bus - (2 R_on + R_series) I,
+    so the current settles where that equals R_em I: I = U_bus / (R_em + 2 R_on + R_series), by hand
+    48 / (4 + 0.004 + 0.005) = 11.973 A, and the force falls short by K_em (12.3 - 11.973) A = 33 N.
+    A bus of 60 V holds it; so does U_max_em below the bus bind instead (the amplifier's own rating)."""
+    from vga_fmu.parameters import Bus
+
+    p4 = EmActuatorParameters(R_em=4.0)
+    a = EmActuator(p4)
+    for _ in range(300):
+        a.advance(F0 + 1230.0, 0.0, 1e-3)
+    I_hand = 48.0 / (4.0 + 2 * 2.0e-3 + 5.0e-3)
+    assert a.I == pytest.approx(I_hand, rel=1e-6) and a.U == pytest.approx(48.0 - 0.009 * I_hand, rel=1e-9)
+    assert a.F_act() == pytest.approx(F0 + 100.0 * I_hand, rel=1e-9) and F0 + 1230.0 - a.F_act() > 30.0
+    b = EmActuator(p4, bus=Bus(U_bus=60.0))
+    for _ in range(300):
+        b.advance(F0 + 1230.0, 0.0, 1e-3)
+    assert b.I == pytest.approx(12.3, rel=1e-9) and b.U == pytest.approx(49.2, rel=1e-9)
+    c = EmActuator(EmActuatorParameters(R_em=4.0, U_max_em=40.0), bus=Bus(U_bus=60.0))
+    for _ in range(300):
+        c.advance(F0 + 1230.0, 0.0, 1e-3)
+    assert c.I == pytest.approx(10.0, rel=1e-6) and c.U == pytest.approx(40.0, rel=1e-12)
 
 
 def test_energy_is_the_power_balance():

@@ -5,11 +5,13 @@ vehicle pays what the drive takes from the bus. The drive is an H-bridge fed
 from the bus voltage U_bus (48 V by default), pulse-width modulated at f_sw;
 two of its four switches conduct at any time. Its losses:
 
-    P_loss = P_idle + 2 R_on I^2 + U_bus f_sw t_sw |I|                          (B1)
+    P_loss = P_idle + (2 R_on + R_series) I^2 + U_bus f_sw t_sw |I|             (B1)
 
-(conduction in the two conducting switches; hard switching, the overlap of
-U_bus and |I| for t_sw per PWM period; the idle loss of gate drive, sensing and
-control while the drive is enabled). The bus supplies the terminal power plus
+(conduction in the two conducting switches and in the series resistance of the
+winding current's path outside the winding: current shunt, board and the cable
+to the actuator; hard switching, the overlap of U_bus and |I| for t_sw per PWM
+period; the idle loss of controller, gate driver, current sensing, CAN and the
+drive's own supply while the drive is enabled). The bus supplies the terminal power plus
 the losses,
 
     P_bus,gross = U I + P_loss                                                  (B2)
@@ -22,6 +24,14 @@ and a **regenerative** drive returns a negative P_bus,gross to the bus; a
 The bus current I_bus = P_bus / U_bus is compared with the drive's limit
 I_bus_max; the time above it is counted (reported, not enforced: the
 actuator's own current and voltage limits act at the terminals)     (B4).
+
+At full duty the bridge puts the bus voltage, less the drop over the conducting
+switches and the series resistance, across the winding:
+
+    |U| <= U_bus - (2 R_on + R_series) |I|                                      (B5)
+
+(the terminal voltage a drive without a boost stage can give; the
+EM actuator's current loop saturates there, :mod:`vga_fmu.vehicle.em_actuator`).
 
 Discretisation: per sample h of the actuator's electrical model, with the
 terminal energy E_term of that sample (the actuator's own integral of U I) and
@@ -43,8 +53,8 @@ class Converter:
     Parameters
     ----------
     p : Bus
-        Bus voltage, switch on-resistance, switching time and frequency, idle loss and bus current
-        limit (defaults: :class:`vga_fmu.parameters.Bus`).
+        Bus voltage, switch on-resistance, series resistance, switching time and frequency, idle
+        loss and bus current limit (defaults: :class:`vga_fmu.parameters.Bus`).
     regenerative : bool
         True: a negative P_bus,gross is returned to the bus; False: it is dissipated (E_dump).
 
@@ -57,7 +67,7 @@ class Converter:
         p = self.p
         self.regenerative = bool(regenerative)
         self._U = p.U_bus
-        self._R2 = 2.0 * p.R_on
+        self._R2 = 2.0 * p.R_on + p.R_series
         self._c_sw = p.U_bus * p.f_sw * p.t_sw
         self._P0 = p.P_idle
         self._P_max = p.U_bus * p.I_bus_max
@@ -68,6 +78,10 @@ class Converter:
 
     def set_state(self, s) -> None:
         self.E_bus, self.E_loss, self.E_dump, self.t_over = (float(v) for v in s)
+
+    def U_limit(self, I: float) -> float:
+        """The largest terminal voltage (B5) the bridge gives at the winding current I [V]."""
+        return self._U - self._R2 * abs(I)
 
     def loss_power(self, I: float) -> float:
         """The drive's loss (B1) at the winding current I [W]."""

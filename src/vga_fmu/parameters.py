@@ -276,9 +276,16 @@ PARAMETERS: dict[str, ParameterInfo] = {
         _p("f_sw", 20e3, "Hz", "PWM switching frequency of the drive",
            "20 kHz: above the audible band, 40 times the VGA's 500 Hz current-loop bandwidth; docs/full-vehicle.md",
            NONNEGATIVE),
-        _p("P_idle", 0.5, "W", "Idle loss of the drive while enabled (gate drive, current sensing, control)",
-           "gate charge 4 x 170 nC x 10 V x 20 kHz = 0.14 W (IAUS300N08S5N012) plus an estimated 0.36 W for "
-           "the driver IC and the controller; docs/full-vehicle.md", NONNEGATIVE),
+        _p("R_series", 5.0e-3, "Ohm", "Series resistance of the winding current's path outside the winding "
+           "and the switches: current shunt, board and the cable to the actuator",
+           "estimate: shunt 0.5 mOhm, board and connectors 1.5 mOhm, 2 x 0.3 m of 4 mm2 copper cable "
+           "3.0 mOhm (IEC 60228 class 5: 4.95 mOhm/m); bracket 2-10 mOhm; docs/full-vehicle.md", NONNEGATIVE),
+        _p("P_idle", 1.0, "W", "Idle loss of the drive while enabled (controller, gate driver, current sensing, "
+           "CAN, the drive's 48 V to 5 V supply)",
+           "estimate from datasheets: TMS320F280039C-Q1 88 mA typ at 3.3 V through a 5 V LDO 0.44 W, "
+           "TCAN1044-Q1 half dominant 0.12 W, gate charge 0.14 W (IAUS300N08S5N012), gate driver and "
+           "sensing 0.13 W, over a 48 V buck at 85 %: 1.0 W; bracket 0.5-3 W; docs/full-vehicle.md",
+           NONNEGATIVE),
         _p("I_bus_max", 30.0, "A", "Bus current limit of one drive (reported: the time above it is counted)",
            "estimate: a 30 A fused 48 V branch per corner (1.44 kW); docs/full-vehicle.md"),
         # the VGA's hold (vga_fmu.actuator, (H1)-(H2); docs/full-vehicle.md, "The VGA's hold"): zero
@@ -411,6 +418,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "R_on": (0.0, 10.0, "an ideal switch to a 10 Ohm one; power MOSFETs of 40-100 V have 0.5-10 mOhm"),
     "t_sw": (0.0, 1e-4, "ideal switching to 100 us (a slow IGBT at 1 kHz); MOSFET drives switch in 20-500 ns"),
     "f_sw": (0.0, 1e6, "no PWM (a linear amplifier's losses are not modelled) to 1 MHz (GaN)"),
+    "R_series": (0.0, 10.0, "no series resistance to 10 Ohm, as R_on; shunt, board and cable are 2-10 mOhm"),
     "P_idle": (0.0, 1e3, "no idle loss to 1 kW, far above a drive's controller and gate supply (about 1 W)"),
     "I_bus_max": (1e-3, 1e5, "as I_max"),
     "F_hold": (0.0, 1e5, "no band (the hold never engages) to the actuator's whole force"),
@@ -611,6 +619,7 @@ class Bus(_Group):
 
     U_bus: float = default("U_bus")
     R_on: float = default("R_on")
+    R_series: float = default("R_series")
     t_sw: float = default("t_sw")
     f_sw: float = default("f_sw")
     P_idle: float = default("P_idle")

@@ -10,7 +10,8 @@ F_static = m_l g (its stiffness belongs to the corner's k_s); the actuator adds
 F_em = K_em I. The values are documented estimates (vga_fmu.parameters).
 
     I_ref = (F_ref - F_static) / K_em, bounded to +-I_max_em                    (M1)
-    U = P_em (I_ref - I) + xi + K_em v, bounded to +-U_max_em                     (M2)
+    U = P_em (I_ref - I) + xi + K_em v, bounded to +-U_lim                        (M2)
+    U_lim = min(U_max_em, U_bus - (2 R_on + R_series) |I|)                        (M2a)
     xi' = I_em (I_ref - I), frozen while U saturates in its direction             (M3)
     L_em I' = U - R_em I - K_em v                                                 (M4)
     F_act = F_static + K_em I                                                     (M5)
@@ -22,6 +23,13 @@ the back EMF is K_em v). The current loop (M1)-(M3) is a PI with back-EMF
 feed-forward whose zero cancels the winding pole R_em / L_em (P_em = L_em
 omega_c, I_em = R_em omega_c: a closed-loop current bandwidth omega_c), sampled
 every dt_em with the voltage held between samples (a PWM amplifier's mean).
+(M2a): the amplifier is the drive's H-bridge on the bus (no boost stage), so at
+full duty it gives the bus voltage less the drop over its conducting switches
+and the series resistance, (B5) of :mod:`vga_fmu.converter`, evaluated at the
+sample's start; U_max_em is the winding's and amplifier's own rating (it binds
+only on a bus above it). Where the current loop needs more, the voltage
+saturates: the force is not held (the winding's R_em I plus the back EMF K_em v
+above U_lim).
 (M4) is integrated exactly over each sample for v linear in time. Power
 balance: U I = R_em I^2 + K_em v I + d(L_em I^2 / 2)/dt; with regeneration
 credited, P_elec < 0 is energy returned to the supply at 100 % efficiency
@@ -35,7 +43,8 @@ sample's terminal energy goes through the drive model
 R_em times the integral of I^2 and the mechanical work K_em I v given to the
 suspension (negative: taken from it) are integrated by the trapezoidal rule
 over each sample, so that E_elec = E_cu + W_mech + the change of L_em I^2 / 2
-and E_bus = E_elec + E_drive - E_dump. Standard library only.
+and E_bus = E_elec + E_drive + E_dump (the energy a non-regenerative drive
+dissipates is taken from the bus instead of returned). Standard library only.
 """
 
 from __future__ import annotations
@@ -115,12 +124,18 @@ class EmActuator:
         I = (F_ref - p.F_static) / p.K_em
         return -p.I_max_em if I < -p.I_max_em else p.I_max_em if I > p.I_max_em else I
 
+    def U_lim(self) -> float:
+        """The voltage limit (M2a) at the present current [V]: the amplifier's rating or the bus."""
+        U = self.converter.U_limit(self.I)
+        return 0.0 if U < 0.0 else U if U < self.p.U_max_em else self.p.U_max_em
+
     def control(self, F_ref: float, v: float) -> tuple[float, float]:
         """(U, e): the voltage (M2) now and the current error."""
         p = self.p
         e = self._I_ref(F_ref) - self.I
         U = p.P_em * e + self.xi + p.K_em * v
-        return (-p.U_max_em if U < -p.U_max_em else p.U_max_em if U > p.U_max_em else U), e
+        Um = self.U_lim()
+        return (-Um if U < -Um else Um if U > Um else U), e
 
     def F_act(self) -> float:
         """(M5) [N]."""
@@ -148,7 +163,8 @@ class EmActuator:
             F, vv = F_ref + dF_ref * s0, v + dv * s0
             U, e = self.control(F, vv)
             unsat = p.P_em * e + self.xi + p.K_em * vv
-            if not ((unsat > p.U_max_em and e > 0.0) or (unsat < -p.U_max_em and e < 0.0)):
+            Um = self.U_lim()
+            if not ((unsat > Um and e > 0.0) or (unsat < -Um and e < 0.0)):
                 self.xi += p.I_em * e * hs  # (M3), conditional integration
             I_h, area = self._electrical(U, vv, dv, hs)
             E = U * area

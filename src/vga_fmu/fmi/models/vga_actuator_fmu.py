@@ -47,8 +47,9 @@ class VgaActuator(VgaSlave):
     BOOLEANS = (("friction", True, "LuGre friction on (true) or off (false)"),
                 ("regenerative", True, "The drive returns negative bus power to the bus (true) or dissipates "
                                        "it (false), (B3)"),
-                ("hold", False, "The hold (H1)-(H2): zero current while stiction holds the resting arm and "
-                                "the force error is within F_hold (true); the paper's cascade always (false)"),
+                ("hold", True, "The hold (H1)-(H2): zero current while stiction holds the resting arm and "
+                               "the force error is within F_hold (true, the default); the paper's cascade "
+                               "always (false)"),
                 ("start_at_equilibrium", True,
                  "Start at rest in the equilibrium that holds the start values of F_ref and alpha: arm "
                  "angle from F_act = F_ref, zero controller error, zero or least holding current (true); "
