@@ -99,23 +99,23 @@ plots:
 expect:
   pitch_steady_active:
     max: 0.0035
-    reason: 2.75 mrad measured while braking, 27 % margin, against the passive car's 25.5 mrad (9 x less)
+    reason: 2.79 mrad measured while braking, 25 % margin, against the passive car's 25.5 mrad (9 x less)
   pitch_peak_active:
     max: 0.004
     reason: 3.07 mrad measured, 30 % margin, against the passive car's 31.0 mrad
   vga_bus_power_mean:
-    max: 23.0
+    max: 6.5
     reason: >-
-      18.8 W measured at the 48 V bus for four corners holding the pitch (14.3 W at the terminals,
-      the drives' idle and switching losses on top), 22 % margin; the EM car takes 164 W
+      5.24 W measured at the 48 V bus for four corners holding the pitch with the VGA's hold (1.08 W
+      at the terminals, the drives' idle and switching losses on top), 24 % margin; the EM car takes 167 W
   vga_power_mean:
-    max: 18.0
-    reason: 14.3 W measured at the terminals for four corners holding the pitch, 25 % margin
+    max: 1.5
+    reason: 1.08 W measured at the terminals for four corners holding the pitch (the hold on), 39 % margin
   em_bus_power_mean:
-    value: 163.9
+    value: 166.7
     rel_tol: 0.05
-    reason: 163.9 W measured at the bus (the direct-drive comparison holding the same forces), +-5 %
+    reason: 166.7 W measured at the bus (the direct-drive comparison holding the same forces), +-5 %
   vga_energy:
-    value: 180.6
+    value: 104.3
     rel_tol: 0.05
-    reason: 180.6 J measured at the terminals over the whole run (four corners), +-5 %
+    reason: 104.3 J measured at the terminals over the whole run (four corners, the hold on), +-5 %

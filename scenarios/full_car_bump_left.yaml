@@ -60,14 +60,14 @@ plots:
 expect:
   roll_peak_active:
     max: 0.0065
-    reason: 6.13 mrad measured, 6 % margin, about the passive car's 6.48 mrad (not worse)
+    reason: 6.13 mrad measured, 6 % margin, about the passive car's 6.47 mrad (not worse)
   seat_acc_peak_active:
     max: 6.5
-    reason: 5.58 m/s2 measured (the passive car's 5.29, the EM actuator's 8.81), 16 % margin
+    reason: 5.59 m/s2 measured (the passive car's 5.29, the EM actuator's 9.44), 16 % margin
   tyre_load_peak_FL_active:
     max: 2.6
     reason: 2.363 x the static load measured at the bump (the passive car's 2.367), 10 % margin
   vga_energy:
-    value: 205.1
+    value: 194.2
     rel_tol: 0.05
-    reason: 205.1 J measured over the whole run (four corners), +-5 %
+    reason: 194.2 J measured over the whole run (four corners, the hold on before the bump), +-5 %

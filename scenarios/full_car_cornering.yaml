@@ -107,31 +107,33 @@ plots:
 expect:
   roll_steady_active:
     max: 0.0095
-    reason: 7.83 mrad measured in the 0.5 g turn, 21 % margin, against the passive car's 40.9 mrad (5 x less)
+    reason: 7.89 mrad measured in the 0.5 g turn, 20 % margin, against the passive car's 40.9 mrad (5 x less)
   roll_peak_active:
     max: 0.010
-    reason: 8.32 mrad measured, 20 % margin, against the passive car's 43.0 mrad
+    reason: 8.30 mrad measured, 20 % margin, against the passive car's 43.0 mrad
   travel_steady_active_FL:
     value: 0.0
     abs_tol: 0.0005
     reason: >-
-      0.20 mm measured: the controller holds the inside front corner at its ride height (the
+      0.24 mm measured: the controller holds the inside front corner at its ride height (the
       passive car's travels 25 mm); +-0.5 mm
   F_ref_steady_FL:
-    value: 2373.4
+    value: 2376.1
     rel_tol: 0.02
     reason: >-
-      2373.4 N measured, the force the controller asks of the front left corner in the steady
+      2376.1 N measured, the force the controller asks of the front left corner in the steady
       turn (F_nom less the share of m (h - h_rc) a_y), +-2 %
   vga_bus_power_mean:
-    max: 25.0
+    max: 5.0
     reason: >-
-      20.8 W measured at the 48 V bus for four corners holding the roll (16.1 W at the terminals),
-      20 % margin; the EM car takes 451 W
+      4.0 W measured at the 48 V bus for four corners holding the roll with the VGA's hold (the
+      four drives' 1 W idle loss; 16 W more without the hold), 25 % margin; the EM car takes 455 W
   vga_power_mean:
-    max: 20.0
-    reason: 16.1 W measured at the terminals for four corners holding the roll, 24 % margin
+    max: 0.1
+    reason: >-
+      8e-12 W measured at the terminals for four corners holding the roll: the hold lets the
+      reductor's stiction hold the arms (16.1 W without it); bound 0.1 W
   em_bus_power_mean:
-    value: 450.7
+    value: 454.9
     rel_tol: 0.05
-    reason: 450.7 W measured at the bus, the copper loss of the roll moment through the suspension, +-5 %
+    reason: 454.9 W measured at the bus, the copper loss of the roll moment through the suspension, +-5 %

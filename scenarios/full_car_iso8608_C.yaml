@@ -163,12 +163,12 @@ expect:
     reason: 0.0826 rad/s measured, 21 % margin, and below the passive car's 0.124 rad/s
   travel_rms_FL_active:
     max: 0.0100
-    reason: 8.74 mm measured, 14 % margin, and below the passive car's 10.8 mm
+    reason: 8.71 mm measured, 15 % margin, and below the passive car's 10.7 mm
   vga_bus_power_mean:
-    value: 122.9
+    value: 126.9
     rel_tol: 0.05
-    reason: 122.9 W measured at the 48 V bus for four corners over 10 s (116.6 W at the terminals), +-5 %
+    reason: 126.9 W measured at the 48 V bus for four corners over 10 s (116.8 W at the terminals), +-5 %
   vga_power_mean:
-    value: 116.6
+    value: 116.8
     rel_tol: 0.05
-    reason: 116.6 W measured at the terminals for four corners (from E_elec over 10 s), +-5 %
+    reason: 116.8 W measured at the terminals for four corners (from E_elec over 10 s), +-5 %

@@ -66,7 +66,7 @@ def test_short_cornering_through_the_fmus(tmp_path, geometry):
     # bus power: the terminal power plus the drive losses, at least the four idle losses
     idle = 4 * Bus().P_idle
     for car in ("vga", "em"):
-        assert m[f"{car}_bus_power_mean"] > m[f"{car}_power_mean"] + idle
+        assert m[f"{car}_bus_power_mean"] >= m[f"{car}_power_mean"] + idle  # equal: a held VGA, no current
         split = m[f"{car}_energy_split"]  # the audit (A1) over the run closes
         assert split["closure"] < 0.01 and abs(split["residual"]) < 0.01 * abs(split["bus"])
         assert split["bus"] == pytest.approx(m[f"{car}_bus_energy"], rel=1e-12)
