@@ -71,8 +71,8 @@ expect:
       margin, and above the passive car's -0.460
   force_tracking_rms:
     max: 42.0
-    reason: 34.6 N measured, 21 % margin
+    reason: 34.9 N measured (the VGA's hold on), 20 % margin
   energy:
-    value: 64.5
+    value: 60.7
     rel_tol: 0.10
-    reason: 64.5 J measured (E_elec of the actuator over 3 s), +-10 %
+    reason: 60.7 J measured (E_elec of the actuator over 3 s; the VGA's hold on, 64.5 J without), +-10 %
