@@ -71,7 +71,7 @@ def test_outputs_at_the_communication_points_are_the_internal_trajectory(fmu_pat
     cascade's value there (the 0.5 ms limits are 0.4 of the 1 ms ones)."""
     times = np.arange(0.0, T_END + H / 2, H)
     r = simulate_fmu(str(fmu_paths["VgaActuator"]), stop_time=T_END, output_interval=H,
-                     input=_signal(times, F_fig11))
+                     input=_signal(times, F_fig11), start_values={"hold": False})  # the paper's cascade
     assert np.allclose(r["time"], times)
     err = _errors(r["time"], r, reference)
     for n, (rms, mx) in err.items():

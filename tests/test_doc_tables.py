@@ -23,7 +23,7 @@ def test_rewrite_replaces_only_the_marked_blocks():
 
 def test_every_block_of_the_page_has_a_generator():
     names = [m.group("name") for m in ft.MARK.finditer(ft.DOC.read_text())]
-    assert sorted(names) == sorted(ft.TABLES) and len(names) == len(set(names))
+    assert sorted(set(names) - set(ft.OPTIONAL)) == sorted(ft.TABLES) and len(names) == len(set(names))
 
 
 def test_dynamic_split_takes_the_static_load_times_the_net_travel_out_of_both_terms():

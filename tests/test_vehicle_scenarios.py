@@ -134,13 +134,17 @@ def test_a_car_without_passive_spring_levels_after_a_road_step():
     """A 10 mm kerb under a car whose body the VGA alone carries (k_s = 0), through the master:
     the wiring feeds car.travel to the skyhook, and the body is back within 1 mm of its ride
     height 3 s after the step (measured: from 1.6 s after it); with the plain skyhook law the
-    suspension stays 6 mm compressed."""
-    new = _road_step_without_passive_spring({})
+    suspension stays 6 mm compressed. The VGA's hold (on by default) is off here: it holds the arm
+    while the force error is within F_hold, and on a body the VGA alone carries that band leaves a
+    ride-height error (3.9 mm measured; docs/full-vehicle.md, "The VGA's hold")."""
+    held = _road_step_without_passive_spring({})
+    assert np.max(np.abs(held["car.travel"][held["time"] >= 3.5])) < 5e-3
+    new = _road_step_without_passive_spring({"actuator.hold": False})
     t, x = new["time"], new["car.travel"]
     np.testing.assert_array_equal(new["skyhook.travel"], x)  # connected (Gauss-Seidel: no delay)
     assert x.min() < -0.01  # the step really compressed the suspension
     assert np.max(np.abs(x[t >= 3.5])) < 1e-3
-    old = _road_step_without_passive_spring(NO_LEVELLING)
+    old = _road_step_without_passive_spring({**NO_LEVELLING, "actuator.hold": False})
     assert np.all(np.abs(old["car.travel"][old["time"] >= 3.5]) > 5e-3)
 
 

@@ -4,6 +4,7 @@
                                                          # their variants (minutes), rewrites the tables
     python -m vga_fmu.analysis.fullcar_tables --check    # the same runs; exit 1 if a table differs
     ... --results DIR                                    # reuse the runs in DIR (run the missing ones)
+    ... --map results/sweeps/full_car_map/sweep.csv      # also the map's tables (section 14) from its sweep
 
 The runs are :mod:`vga_fmu.analysis.fullcar_runs` (the shipped scenarios; the worst-case
 geometry; the VGA's hold flipped; non-regenerative drives; the map's class A and B roads), on
@@ -457,8 +458,18 @@ TABLES = {"cornering": t_cornering, "cornering_text": t_cornering_text, "braking
           "km": t_km}
 
 
-def generate(R) -> dict:
-    return {name: fn(R) for name, fn in TABLES.items()}
+#: blocks filled from a sweep's results when given (``--map``), else left as they are
+OPTIONAL = ("map",)
+MAP_SWEEP = ROOT / "sweeps" / "full_car_map.yaml"
+
+
+def generate(R, map_csv=None) -> dict:
+    out = {name: fn(R) for name, fn in TABLES.items()}
+    if map_csv is not None:
+        from ..sweep.report import map_table
+
+        out["map"] = map_table(map_csv, MAP_SWEEP)
+    return out
 
 
 def rewrite(text: str, tables: dict) -> tuple[str, list]:
@@ -486,10 +497,12 @@ def main(argv=None) -> int:
                     help="folder of the runs to reuse (missing ones are run); default: run all afresh "
                          "into results/docs_full_vehicle")
     ap.add_argument("--doc", type=Path, default=DOC)
+    ap.add_argument("--map", type=Path, default=None, metavar="SWEEP_CSV",
+                    help="the map's sweep.csv (vga-fmu sweep sweeps/full_car_map.yaml): its tables too")
     a = ap.parse_args(argv)
     results = a.results or Path("results") / "docs_full_vehicle"
     R = load(results, fresh=a.results is None)
-    tables = generate(R)
+    tables = generate(R, a.map)
     text = a.doc.read_text()
     new, found = rewrite(text, tables)
     missing = sorted(set(tables) - set(found))
