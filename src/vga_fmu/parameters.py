@@ -253,8 +253,10 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "estimate: electrical time constant 10 ms; docs/full-vehicle.md"),
         _p("I_max_em", 40.0, "A", "Current limit of the electromagnetic actuator",
            "estimate: peak force 4 kN; docs/full-vehicle.md"),
-        _p("U_max_em", 100.0, "V", "Voltage limit of the electromagnetic actuator's amplifier",
-           "estimate: back EMF at 0.5 m/s plus R_em I_max_em, with margin; docs/full-vehicle.md"),
+        _p("U_max_em", 100.0, "V", "Voltage rating of the electromagnetic actuator's winding and amplifier (the "
+           "terminal voltage is limited by the lower of it and the bus, U_bus - (2 R_on + R_series)|I|, (M2a))",
+           "estimate: back EMF at 0.5 m/s plus R_em I_max_em, with margin; on the 48 V bus the bridge limits "
+           "first; docs/full-vehicle.md"),
         _p("P_em", 0.01 * 2 * math.pi * 200.0, "V/A", "Current-loop proportional gain of the electromagnetic "
            "actuator", "designed: L_em omega_c, omega_c = 2 pi 200 Hz; docs/full-vehicle.md"),
         _p("I_em", 1.0 * 2 * math.pi * 200.0, "V/(A.s)", "Current-loop integral gain of the electromagnetic "
