@@ -21,6 +21,7 @@ from fmpy import read_model_description
 
 from vga_fmu.actuator import Actuator
 from vga_fmu.coupling import Coupled
+from vga_fmu.parameters import Hold
 
 HOST_C = Path(__file__).parent / "c_host" / "host.c"
 F0, AMP, FREQ, H, N = 350 * 9.81, 200.0, 10.0, 1e-3, 60
@@ -85,7 +86,7 @@ def test_c_host_steps_vga_actuator_like_the_library(fmu_paths, tmp_path):
     rows = [[float(v) for v in line.split()] for line in run.stdout.splitlines()]
     assert len(rows) == N
 
-    act = Coupled(Actuator(), 2)  # the same coupling, in-process
+    act = Coupled(Actuator(hold=Hold()), 2)  # the same coupling, in-process, with the FMU's default hold
     for k, (t, F_act, E_elec) in enumerate(rows):
         assert t == pytest.approx(k * H)
         F_ref = F0 + AMP * math.sin(2 * math.pi * FREQ * k * H)
