@@ -459,7 +459,39 @@ TABLES = {"cornering": t_cornering, "cornering_text": t_cornering_text, "braking
 
 
 #: blocks filled from a sweep's results when given (``--map``), else left as they are
-OPTIONAL = ("map",)
+OPTIONAL = ("map", "map_text")
+
+
+def t_map_text(csv_path) -> str:
+    """What the map says, in numbers of its sweep.csv."""
+    from .io import read_csv
+    from ..sweep.report import power_names
+
+    rows = read_csv(csv_path)
+    pw = power_names(MAP_SWEEP)
+    num = lambda r, k: float(r[k])  # noqa: E731
+    speeds = sorted({num(r, "road.speed_kmh") for r in rows})
+    out = []
+    for car, key in (("VGA", "active"), ("EM", "em")):
+        parts = []
+        for v in speeds:
+            d = [100 * (num(r, f"seat_wk_rms_{key}") / num(r, "seat_wk_rms_passive") - 1) for r in rows
+                 if num(r, "road.speed_kmh") == v]
+            parts.append(f"{min(d):+.1f} to {max(d):+.1f} % at {v:g} km/h")
+        out.append(f"the {car} car's seat Wk RMS against the passive car's: " + ", ".join(parts))
+    tr = [100 * (num(r, "travel_rms_FL_active") / num(r, "travel_rms_FL_passive") - 1) for r in rows]
+    vga = [num(r, pw["vga"]) for r in rows]
+    em = [num(r, pw["em"]) for r in rows]
+    lo = min(rows, key=lambda r: num(r, pw["vga"]))
+    hi = max(rows, key=lambda r: num(r, pw["vga"]))
+    idle = 4 * _bus().P_idle
+    return ("* " + ";\n  ".join(out) + f". The VGA car's front travel RMS: {min(tr):+.1f} to {max(tr):+.1f} %.\n"
+            f"* **Power grows with the road.** The VGA car's bus power goes from {min(vga):.1f} W (class "
+            f"{lo['road.class']}, {num(lo, 'road.speed_kmh'):g} km/h) to {max(vga):.1f} W (class {hi['road.class']}, "
+            f"{num(hi, 'road.speed_kmh'):g} km/h); of the least, {idle:g} W are the four drives' idle loss. The EM car "
+            f"ranges from {max(em):+.1f} W to {min(em):+.1f} W (negative: returned to the bus; section 9: with "
+            f"non-regenerative drives it would draw instead). On rough roads the VGA's power is its reductor's "
+            f"friction at the arm's reversals (section 10).\n")
 MAP_SWEEP = ROOT / "sweeps" / "full_car_map.yaml"
 
 
@@ -469,6 +501,7 @@ def generate(R, map_csv=None) -> dict:
         from ..sweep.report import map_table
 
         out["map"] = map_table(map_csv, MAP_SWEEP)
+        out["map_text"] = t_map_text(map_csv)
     return out
 
 
