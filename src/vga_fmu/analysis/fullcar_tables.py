@@ -380,7 +380,8 @@ def t_hold(R) -> str:
                if worst <= 0.01 else
                f"On the map's roads the hold costs up to {100 * worst:.2f} % of the VGA car's seat Wk RMS or bus "
                f"power, more than the 1 % this project allows for a default, so the hold is "
-               f"**{'on' if hold_default() else 'off'} by default**.\n")
+               f"**{'on' if hold_default() else 'off'} by default**"
+               + (" (the generator refuses this: switch the default off).\n" if hold_default() else ".\n"))
     return table(["", "hold off: terminal / bus power, four VGAs [W]", "hold on: terminal / bus power [W]",
                   "what else moves"], rows) + "\n" + verdict
 
@@ -536,6 +537,10 @@ def main(argv=None) -> int:
     results = a.results or Path("results") / "docs_full_vehicle"
     R = load(results, fresh=a.results is None)
     tables = generate(R, a.map)
+    if hold_default() and hold_cost(R) > 0.01:  # the rule the default follows (section 11)
+        print(f"the VGA's hold is on by default but costs {100 * hold_cost(R):.2f} % (> 1 %) of seat Wk or bus "
+              "power on the map's roads: switch its default off (VgaActuator.BOOLEANS)", file=sys.stderr)
+        return 1
     text = a.doc.read_text()
     new, found = rewrite(text, tables)
     missing = sorted(set(tables) - set(found))
