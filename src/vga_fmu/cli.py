@@ -65,7 +65,12 @@ def main(argv=None) -> int:
     except (InputFileError, OutputFileError) as e:  # a device, FIFO or folder named as a file; a full disk
         print(f"vga-fmu {args.command}: {e}", file=sys.stderr)
         return 2
-    except OSError as e:
+    except BrokenPipeError:  # the reader went away (`vga-fmu validate X | head -1`): stop quietly
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 141  # 128 + SIGPIPE, as a shell reports a command stopped by a closed pipe
+    except OSError as e:  # a full disk under a writer that does not name it (not a closed pipe: above)
         import errno
 
         if e.errno not in (errno.ENOSPC, errno.EDQUOT):
@@ -73,11 +78,6 @@ def main(argv=None) -> int:
         print(f"vga-fmu {args.command}: {e.filename or 'a file'}: cannot write: no space left on the device "
               f"(disk full or quota reached)", file=sys.stderr)
         return 2
-    except BrokenPipeError:  # the reader went away (`vga-fmu validate X | head -1`): stop quietly
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
-        return 141  # 128 + SIGPIPE, as a shell reports a command stopped by a closed pipe
 
 
 if __name__ == "__main__":
