@@ -440,7 +440,8 @@ def run_checks(fmu, contract, names=None, on_start=None, on_result=None) -> list
 
     ``on_start(name)`` is called before each check (``behaviour.<check>``) and ``on_result(results)``
     with its results after it: a parent process watching the check names the one that was running
-    when the FMU hung or crashed."""
+    when the FMU hung or crashed. After a check in which the FMU returned fmi2Fatal (``fmu.fatal``)
+    no further check is run: the results so far are returned."""
     results = []
     missing = [v["name"] for v in contract["variables"] if v["causality"] in ("input", "output")
                and v["name"] not in fmu.var]
@@ -461,12 +462,18 @@ def run_checks(fmu, contract, names=None, on_start=None, on_result=None) -> list
         try:
             got = c.function(fmu, contract)
         except Exception as e:  # the check could not be carried out: an error, not a failure
-            got = [CheckResult(f"behaviour.{name}", "error", message=f"{type(e).__name__}: {e}")]
+            if getattr(fmu, "fatal", None):  # ... unless the FMU returned fmi2Fatal in it: its failure
+                got = [CheckResult(f"behaviour.{name}", "fail", message=f"{fmu.fatal}; FMI allows no further "
+                                   f"call to the FMU (not carried out: {type(e).__name__})")]
+            else:
+                got = [CheckResult(f"behaviour.{name}", "error", message=f"{type(e).__name__}: {e}")]
         dt = (time.perf_counter() - t0) / max(1, len(got))
         got = [CheckResult(r.name, r.status, r.value, r.bound, r.message, dt) for r in got]
         results += got
         if on_result:
             on_result(got)
+        if getattr(fmu, "fatal", None):
+            break  # FMI allows no further call to the FMU in this process (host.py): the caller decides
     return results
 
 

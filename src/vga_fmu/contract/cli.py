@@ -46,7 +46,7 @@ _EXIT_GRACE = 10.0
 
 
 def check_fmu(path, contract_name: str | None = None, quick: bool = False, reference=None, on_start=None,
-              on_result=None, on_contract=None):
+              on_result=None, on_contract=None, only=None, on_fatal=None):
     """Check the FMU at ``path`` against its contract.
 
     Parameters
@@ -65,6 +65,12 @@ def check_fmu(path, contract_name: str | None = None, quick: bool = False, refer
         ``on_start(check)`` before each check (``interface``, ``behaviour.<name>``,
         ``reference``), ``on_result(results)`` after it, ``on_contract(contract, claimed,
         planned)`` once the contract is known (``planned``: the checks to come).
+    only : list of str, optional
+        Run only these of the planned checks (names as in ``planned``).
+    on_fatal : callable, optional
+        ``on_fatal(rest)`` when the FMU returned fmi2Fatal in a check (FMI then allows no further
+        call to it in this process): ``rest`` are the planned checks not run; ``check_fmu`` returns
+        the results so far. Without it those checks are ``skip``.
 
     Returns ``(contract, claimed, results)``: the contract dict, the contract
     version the FMU claims (text, or None) and the :class:`CheckResult` list.
@@ -85,18 +91,30 @@ def check_fmu(path, contract_name: str | None = None, quick: bool = False, refer
                                "choose one with --contract NAME)") from None
         claim = claimed_contract(fmu.xml)
         claimed = f"{claim.get('name')} {claim.get('version')}" if claim else None
+        planned = ["interface"] + ([] if quick else [f"behaviour.{n}" for n in contract["behaviour"]])
+        planned += ["reference"] if reference is not None else []
+        planned = [c for c in planned if only is None or c in only]
         if on_contract:
-            planned = ["interface"] + ([] if quick else [f"behaviour.{n}" for n in contract["behaviour"]])
-            on_contract(contract, claimed, planned + (["reference"] if reference is not None else []))
-        on_start("interface")
-        t0 = time.perf_counter()
-        results = check_interface(fmu, contract)
-        dt = (time.perf_counter() - t0) / max(1, len(results))
-        results = [CheckResult(r.name, r.status, r.value, r.bound, r.message, dt) for r in results]
-        on_result(results)
-        if not quick:
-            results += run_checks(fmu, contract, on_start=on_start, on_result=on_result)
-        if reference is not None:
+            on_contract(contract, claimed, planned)
+        results = []
+        if "interface" in planned:
+            on_start("interface")
+            t0 = time.perf_counter()
+            results = check_interface(fmu, contract)
+            dt = (time.perf_counter() - t0) / max(1, len(results))
+            results = [CheckResult(r.name, r.status, r.value, r.bound, r.message, dt) for r in results]
+            on_result(results)
+        behaviour = [c.split(".", 1)[1] for c in planned if c.startswith("behaviour.")]
+        if behaviour and not fmu.fatal:
+            results += run_checks(fmu, contract, names=behaviour, on_start=on_start, on_result=on_result)
+        if fmu.fatal:  # no further call to this FMU in this process (host.py)
+            rest = _not_run(planned, results)
+            if on_fatal is not None:
+                on_fatal(rest)
+                return contract, claimed, results
+            return contract, claimed, results + [
+                CheckResult(c, "skip", message=f"not run: {fmu.fatal} in an earlier check") for c in rest]
+        if "reference" in planned:
             on_start("reference")
             got = _reference_checks(path, reference)
             on_result(got)
@@ -104,6 +122,12 @@ def check_fmu(path, contract_name: str | None = None, quick: bool = False, refer
         return contract, claimed, results
     finally:
         fmu.close()
+
+
+def _not_run(planned, results) -> list[str]:
+    """The checks of ``planned`` that have no result (a check's results are named by it or under it)."""
+    done = {r.name for r in results}
+    return [c for c in planned if c not in done and not any(n.startswith(c + ".") for n in done)]
 
 
 def _reference_checks(path, ref_dir) -> list[CheckResult]:
@@ -172,21 +196,68 @@ def check_in_child(path, contract_name=None, quick=False, reference=None, *, che
 
 
 def _run_child(path, contract_name, quick, reference, scratch, check_timeout, fmu_timeout, sandbox):
-    events_path = os.path.join(scratch, "events.jsonl")
-    tmp = os.path.join(scratch, "tmp")
+    t0 = time.perf_counter()
+    state = {"contract": None, "claimed": None, "planned": None, "results": [], "running": None, "since": t0,
+             "done": False, "uncheckable": None, "restart": None, "ended": t0, "base": []}
+    only, run = None, 0
+    while True:
+        # one child, or after a check in which the FMU returned fmi2Fatal (FMI allows no further call to
+        # it in that process, and pythonfmu's would crash: host.py) one more for the checks still to run
+        state["base"] = list(state["results"])  # the results of the earlier children
+        proc, timed_out, log_path = _watch_child(path, contract_name, quick, reference, scratch, check_timeout,
+                                                 fmu_timeout, sandbox, only, run, t0, state)
+        if state["restart"] is None or timed_out or state["uncheckable"] is not None:
+            break
+        if state["restart"] == only:  # no check got a result: not restarted again
+            state["restart"], state["running"] = None, (only or ["fmu"])[0]
+            break
+        only, state["restart"], state["running"], run = state["restart"], None, None, run + 1
+        if not only:
+            state["done"] = state["done"] or time.perf_counter()
+            break
+    seconds = time.perf_counter() - t0
+    if state["uncheckable"] is not None:
+        raise NotCheckable(state["uncheckable"])
+    results = state["results"]
+    if not state["done"]:
+        running = state["running"] or "fmu"
+        took = time.perf_counter() - state["since"]
+        if timed_out:
+            msg = f"timed out after {timed_out[0]:g} s ({timed_out[1]}): the FMU's process was killed"
+        else:
+            with open(log_path, "rb") as f:
+                f.seek(max(0, os.path.getsize(f.name) - 4000))
+                tail = " | ".join(f.read().decode("utf-8", "replace").strip().splitlines()[-3:])
+            rc = proc.returncode
+            if sandbox and 128 < rc < 128 + 65:  # bubblewrap exits 128 + N when its child died of signal N
+                rc = 128 - rc
+            how = f"was killed by {_signal_name(rc)}" if rc < 0 else f"ended with status {rc}"
+            msg = f"the check process {how} while {running} ran, before it reported ({tail or 'no output'})"
+        results = results + [CheckResult(running, "error", message=msg, seconds=took)]
+        rest = [c for c in _not_run(state["planned"] or [], results) if c != running]
+        results += [CheckResult(c, "skip", message=f"not run: {running} did not finish") for c in rest]
+    contract = state["contract"] or {"modelName": "?", "version": "?", "interface_hash": "?"}
+    return contract, state["claimed"], results, seconds
+
+
+def _watch_child(path, contract_name, quick, reference, scratch, check_timeout, fmu_timeout, sandbox, only, run,
+                 t0, state):
+    """Start the child number ``run`` (checks ``only``, or all) and read its events into ``state`` until it
+    ends or runs out of time: ``(process, timed_out, output log)``."""
+    events_path = os.path.join(scratch, f"events{run}.jsonl")
+    tmp = os.path.join(scratch, f"tmp{run}" if run else "tmp")
     os.mkdir(tmp)
     argv = [sys.executable, "-m", "vga_fmu.contract.cli", str(path), "--events", events_path]
     argv += (["--contract", contract_name] if contract_name else []) + (["--quick"] if quick else [])
     argv += ["--reference", str(reference)] if reference is not None else []
+    argv += ["--only", json.dumps(only)] if only is not None else []
     if sandbox:
         argv = sandbox_argv(scratch) + argv
     env = dict(os.environ, TMPDIR=tmp, TEMP=tmp, TMP=tmp)
-    t0 = time.perf_counter()
-    with open(os.path.join(scratch, "output.log"), "wb") as log:
+    log_path = os.path.join(scratch, f"output{run}.log")
+    with open(log_path, "wb") as log:
         proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env,
                                 start_new_session=True)
-    state = {"contract": None, "claimed": None, "planned": [], "results": [], "running": None, "since": t0,
-             "done": False, "uncheckable": None}
     pos, buf, timed_out = 0, b"", None
     try:
         while True:
@@ -195,7 +266,7 @@ def _run_child(path, contract_name, quick, reference, scratch, check_timeout, fm
             if finished:
                 break
             now = time.perf_counter()
-            if state["done"] and now - state["done"] > _EXIT_GRACE:
+            if (state["done"] or state["restart"] is not None) and now - (state["done"] or state["ended"]) > _EXIT_GRACE:
                 break  # every check reported; the child does not end (the finally below kills it)
             if now - t0 > fmu_timeout:
                 timed_out = (fmu_timeout, "the time limit of one FMU's checks; --fmu-timeout")
@@ -212,31 +283,7 @@ def _run_child(path, contract_name, quick, reference, scratch, check_timeout, fm
         if proc.poll() is None:
             proc.kill()
         proc.wait()
-    seconds = time.perf_counter() - t0
-    if state["uncheckable"] is not None:
-        raise NotCheckable(state["uncheckable"])
-    results = state["results"]
-    if not state["done"]:
-        running = state["running"] or "fmu"
-        took = time.perf_counter() - state["since"]
-        if timed_out:
-            msg = f"timed out after {timed_out[0]:g} s ({timed_out[1]}): the FMU's process was killed"
-        else:
-            with open(os.path.join(scratch, "output.log"), "rb") as f:
-                f.seek(max(0, os.path.getsize(f.name) - 4000))
-                tail = " | ".join(f.read().decode("utf-8", "replace").strip().splitlines()[-3:])
-            rc = proc.returncode
-            if sandbox and 128 < rc < 128 + 65:  # bubblewrap exits 128 + N when its child died of signal N
-                rc = 128 - rc
-            how = f"was killed by {_signal_name(rc)}" if rc < 0 else f"ended with status {rc}"
-            msg = f"the check process {how} while {running} ran, before it reported ({tail or 'no output'})"
-        results = results + [CheckResult(running, "error", message=msg, seconds=took)]
-        done = {r.name for r in results}
-        rest = [c for c in state["planned"] if c != running and c not in done
-                and not any(n == c or n.startswith(c + ".") for n in done)]
-        results += [CheckResult(c, "skip", message=f"not run: {running} did not finish") for c in rest]
-    contract = state["contract"] or {"modelName": "?", "version": "?", "interface_hash": "?"}
-    return contract, state["claimed"], results, seconds
+    return proc, timed_out, log_path
 
 
 def _read_events(path, pos, buf, state):
@@ -257,7 +304,9 @@ def _read_events(path, pos, buf, state):
             continue
         kind = ev.get("event")
         if kind == "contract":
-            state["contract"], state["claimed"], state["planned"] = ev["contract"], ev["claimed"], ev["planned"]
+            state["contract"], state["claimed"] = ev["contract"], ev["claimed"]
+            if state["planned"] is None:  # a child for the checks after an fmi2Fatal plans only those
+                state["planned"] = ev["planned"]
         elif kind == "start":
             state["running"], state["since"] = ev["check"], time.perf_counter()
         elif kind == "results":
@@ -265,9 +314,11 @@ def _read_events(path, pos, buf, state):
             state["running"] = None
         elif kind == "uncheckable":
             state["uncheckable"] = ev["message"]
-        elif kind == "done":
+        elif kind == "restart":  # the FMU returned fmi2Fatal: these checks need a fresh process
+            state["restart"], state["running"], state["ended"] = ev["rest"], None, time.perf_counter()
+        elif kind == "done":  # the results of every check this child ran (after those of earlier children)
             state["done"], state["running"] = time.perf_counter(), None
-            state["results"] = [CheckResult(**r) for r in ev["results"]]
+            state["results"] = state["base"] + [CheckResult(**r) for r in ev["results"]]
     return pos, buf
 
 
@@ -281,6 +332,7 @@ def _child(argv) -> int:
     ap.add_argument("--contract")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--reference")
+    ap.add_argument("--only", type=json.loads, help="JSON list of the planned checks to run (default: all)")
     a = ap.parse_args(argv)
     with open(a.events, "a", encoding="utf-8") as ev:
         def emit(**kw):
@@ -291,11 +343,18 @@ def _child(argv) -> int:
             emit(event="contract", contract={k: contract[k] for k in ("modelName", "version", "interface_hash")},
                  claimed=claimed, planned=planned)
 
+        def fatal(rest):
+            # FMI allows no further call to the FMU in this process, fmi2FreeInstance included, and pythonfmu's
+            # would crash at its next instantiation (host.py): the parent runs ``rest`` in a fresh process
+            emit(event="restart", rest=rest)
+            ev.close()
+            os._exit(0)
+
         emit(event="start", check="fmu")
         try:
             _c, _claimed, results = check_fmu(a.fmu, a.contract, a.quick, a.reference, on_start=lambda n: emit(event="start", check=n),
                       on_result=lambda rs: emit(event="results", results=[asdict(r) for r in rs]),
-                      on_contract=contract_known)
+                      on_contract=contract_known, only=a.only, on_fatal=fatal)
         except NotCheckable as e:
             emit(event="uncheckable", message=str(e))
             return 0

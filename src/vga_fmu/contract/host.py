@@ -3,6 +3,17 @@
 Only ``fmpy.fmi2.FMU2Slave`` (and ``fmpy.fmi3.FMU3Slave`` for an FMI 3.0 FMU, behind
 the same calls: :class:`_Fmi3Calls`) is used, so any implementation of a contract
 is checked by what it does through the FMI calls, not by how it was built.
+
+After a call returns ``fmi2Fatal`` the FMI standard allows no further call to any instance of
+the FMU in that process (FMI 2.0, section 2.1.3; FMI 3.0 likewise): :class:`Instance` records it
+on the :class:`FmuFile` (``fatal``, with the FMU's logged reason), makes no further call to that
+instance (not even ``fmi2FreeInstance``) and refuses to instantiate the FMU again in the process
+(:class:`FatalEarlier`). This is not only the standard's wording: pythonfmu 0.7 releases the
+Python objects of an instance whose ``do_step`` raised once when it reports the exception and
+again in ``fmi2FreeInstance`` (PySlaveInstance.cpp, ``handle_py_exception`` and the destructor both
+call ``cleanPyObject``), which corrupts the interpreter's heap and kills the process at the next
+instantiation. The checker runs the checks still to come in a fresh process
+(:mod:`vga_fmu.contract.cli`).
 """
 
 from __future__ import annotations
@@ -25,6 +36,34 @@ def status_name(status: int, fmi: int = 2) -> str:
         return f"status {status}"
 
 
+class FatalEarlier(Exception):
+    """The FMU returned fmi2Fatal earlier in this process: FMI allows no further call to it here."""
+
+
+class _Guarded:
+    """The fmpy slave ``inner`` whose calls record an fmi2Fatal (``on_fatal(function)``) before
+    they raise, and refuse every call once one was fatal."""
+
+    def __init__(self, inner, on_fatal, is_fatal):
+        self._inner, self._on_fatal, self._is_fatal = inner, on_fatal, is_fatal
+
+    def __getattr__(self, name):
+        attr = getattr(self._inner, name)
+        if not callable(attr):
+            return attr
+
+        def call(*args, **kw):
+            if self._is_fatal():
+                raise FatalEarlier(f"{name} not called: {self._is_fatal()}")
+            try:
+                return attr(*args, **kw)
+            except Exception as e:
+                if getattr(e, "status", None) == FATAL:
+                    self._on_fatal(getattr(e, "function", name))
+                raise
+        return call
+
+
 class Instance:
     """An instantiated, initialised FMU (``start``: values set in initialization mode).
 
@@ -34,9 +73,13 @@ class Instance:
     """
 
     def __init__(self, fmu, name: str = "check", **start):
+        if getattr(fmu, "fatal", None):
+            raise FatalEarlier(f"not instantiated: {fmu.fatal}")
         self.fmu_info = fmu
         self.logs: list[tuple[int, str, str]] = []
         self.vr = fmu.vr
+        self._freed = False
+        self._t = None  # the time of the last fmi2DoStep
 
         def log(_env, _inst, status, category, msg):
             dec = (lambda b: b.decode("utf-8", "replace") if isinstance(b, bytes) else str(b))
@@ -52,8 +95,9 @@ class Instance:
             self._callbacks.freeMemory = defaultCallbacks.freeMemory
             self.fmu = FMU2Slave(guid=fmu.md.guid, unzipDirectory=fmu.unzip_dir,
                                  modelIdentifier=fmu.md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu = _Guarded(self.fmu, self._fatal, lambda: getattr(self.fmu_info, "fatal", None))
+        if fmu.fmi != 3:  # an FMI 3.0 instance is instantiated by _Fmi3Calls
             self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
-        self._freed = False
         self.start = dict(start)
         self.initialize()
 
@@ -80,16 +124,36 @@ class Instance:
 
     def step(self, t: float, h: float) -> int:
         """fmi2DoStep; the status (OK, WARNING, DISCARD, ERROR, FATAL) instead of an exception."""
+        self._t = t
         try:
             self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         except FMICallException as e:
             return int(getattr(e, "status", ERROR))
         return OK
 
+    def _fatal(self, function: str):
+        """Record on the FMU that ``function`` returned fmi2Fatal here, with the FMU's last logged reason."""
+        if not getattr(self.fmu_info, "fatal", None):
+            fmi = getattr(self.fmu_info, "fmi", 2)
+            why = self.reason()
+            at = f" at t = {self._t:.6g} s" if "DoStep" in function and self._t is not None else ""
+            self.fmu_info.fatal = f"{function}{at} returned {status_name(FATAL, fmi)}" + (f" ({why})" if why else "")
+        self._freed = True  # no further call, fmi2FreeInstance included: the process is not reused
+
+    def reason(self) -> str:
+        """The FMU's last error or fatal log message, on one line (empty if it logged none)."""
+        for st, _c, m in reversed(self.logs):
+            if st >= ERROR:
+                return " | ".join(x.strip() for x in m.strip().splitlines() if x.strip())[:500]
+        return ""
+
     def warnings(self) -> list[str]:
         return [m for st, _c, m in self.logs if st == WARNING]
 
     def free(self):
+        """fmi2Terminate and fmi2FreeInstance; neither after an fmi2Fatal of the FMU in this process."""
+        if getattr(self.fmu_info, "fatal", None):
+            self._freed = True
         if not self._freed:
             self._freed = True
             try:
@@ -121,7 +185,9 @@ def run(inst: Instance, inputs, outputs, signal, n: int, h: float, t0: float = 0
         status = inst.step(t, h)
         if status > WARNING:
             fmi = getattr(inst.fmu_info, "fmi", 2)
-            return times, rows, f"fmi{fmi}DoStep at t = {t:.6g} s returned {status_name(status, fmi)}"
+            why = inst.reason() if status >= ERROR else ""
+            return times, rows, (f"fmi{fmi}DoStep at t = {t:.6g} s returned {status_name(status, fmi)}"
+                                 + (f": {why}" if why else ""))
     t = t0 + n * h
     row = inst.get(outputs)
     times.append(t)
@@ -211,6 +277,8 @@ class FmuFile:
         from ..fmi.archive import ArchiveError, check_archive
 
         self.path = str(path)
+        #: what returned fmi2Fatal in this process (text), or None: see the module docstring
+        self.fatal: str | None = None
         self._unzip_dir = None
         self._extracted = None
         if not os.path.lexists(self.path):
