@@ -173,13 +173,17 @@ def test_a_failing_do_step_leaves_no_temporary_files(fmu_paths, tmp_path):
     fmu = mutate(fmu_paths["VgaActuator"], tmp_path / "raises.fmu", append=RAISES_IN_DO_STEP)
     scratch = tmp_path / "tmp"
     scratch.mkdir()
-    rc, out, err = check([fmu, "-v"], tmp_path, env={"TMPDIR": str(scratch)}, timeout=300)
+    junit = tmp_path / "j.xml"
+    rc, out, err = check([fmu, "-v", "--junit", junit], tmp_path, env={"TMPDIR": str(scratch)}, timeout=300)
     assert rc == 1 and "Traceback" not in out + err, out + err
-    assert "fmi2DoStep at t = 0.05 s returned fmi2Fatal" in out, out
-    # pythonfmu's process may die at the next instantiation after the exception: if it does, the check
-    # that was running is named
-    died = [x for x in out.splitlines() if "the check process was killed" in x]
-    assert all(x.startswith("ERROR  behaviour.") and " while behaviour." in x for x in died), died
+    # no call to the FMU after its fmi2Fatal (pythonfmu's process would die at the next instantiation): each
+    # check after one that met it runs in a fresh process, and each one that meets it fails with the cause
+    assert "the check process" not in out and " 0 errors, 0 skipped" in out, out
+    failed = [x for x in out.splitlines() if x.startswith("FAIL   behaviour.")]
+    assert {x.split()[1] for x in failed} >= {"behaviour.static_hold", "behaviour.state_restore",
+                                              "behaviour.reset", "behaviour.two_instances"}, out
+    assert all("fmi2DoStep at t = 0.05 s returned fmi2Fatal" in x and "a foreign FMU's bug" in x for x in failed), out
+    assert not junit_errors(junit)
     assert list(scratch.iterdir()) == []
     p = subprocess.run([sys.executable, "-m", "vga_fmu.cli", "reference", str(fmu), "-o", "ref"], cwd=tmp_path,
                        capture_output=True, text=True, timeout=300, env=dict(os.environ, TMPDIR=str(scratch)))
