@@ -61,6 +61,7 @@ class _Guarded:
                 if getattr(e, "status", None) == FATAL:
                     self._on_fatal(getattr(e, "function", name))
                 raise
+        self.__dict__[name] = call  # made once per instance and name
         return call
 
 
