@@ -222,6 +222,7 @@ def check_c_host(env: dict, fmu, *, steps: int = 50, step: float = 1e-3, rtol: f
 
     from .actuator import Actuator
     from .coupling import Coupled
+    from .parameters import Hold
 
     src, cc = _host_c(), c_compiler()
     if src is None or cc is None or not sys.platform.startswith("linux"):
@@ -269,7 +270,7 @@ def check_c_host(env: dict, fmu, *, steps: int = 50, step: float = 1e-3, rtol: f
                                    message=f"{fmu} in a clean environment with "
                                            f"{', '.join(env) or 'nothing (PATH only)'}",
                                    seconds=seconds))
-        act = Coupled(Actuator(), 2)  # the FMU's coupling, in this process
+        act = Coupled(Actuator(hold=Hold()), 2)  # the FMU's coupling and default hold, in this process
         worst = 0.0
         for k, row in enumerate(rows):
             F_ref = F0 + amp * math.sin(2 * math.pi * freq * k * step)
