@@ -3,7 +3,9 @@
 Each case is a scenario (and sometimes a wiring, a table, an FMU-named file, ``--set`` values or an
 ``--out`` folder) written into a folder of its own beside some files of "the user's" (a photo, a
 folder of photos, notes); ``vga-fmu validate`` or ``vga-fmu run`` is then run on it in a fresh
-interpreter with a time limit and a memory limit. A case is
+interpreter with a time limit and a memory limit where exhausting them is the point (:data:`FRESH`),
+in this process through ``vga_fmu.cli.main(argv)`` otherwise (the same command, its exit status and
+its stderr; an exception escaping ``main`` is a crash). A case is
 
 * ``clear``: refused (exit 1 or 2) with messages that each name the user's file and the key;
 * ``unclear``: refused, but a message misses the file or the key;
@@ -17,10 +19,14 @@ The test asserts that every case is clear and nothing is lost, and prints the co
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import resource
 import subprocess
 import sys
+import tempfile
+import traceback
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -221,7 +227,16 @@ def _files(folder: Path) -> dict:
     return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
 
 
-def run_case(case, root: Path) -> dict:
+#: the cases run in a fresh interpreter under TIME_LIMIT and MEMORY_LIMIT: where a regression would
+#: exhaust memory, the stack or time (deep nesting, anchor bombs, huge runs), which in this process
+#: would take the test run down with it
+FRESH = {"nested-5000-lists", "nested-5000-maps", "anchor-bomb-as-value", "anchor-bomb-as-name",
+         "anchor-bomb-as-key", "recursive-alias", "bomb-in-wiring", "set-bomb", "set-huge-stop-time",
+         "wiring-step-multiple-huge", "stop-time-1e9", "stop-time-1e400", "step-1e-300", "record-interval-tiny",
+         "amplitude-1e308", "constant-1e300", "event-time-huge", "metric-from-inf"}
+
+
+def _prepare(case, root: Path):
     cid, command, text, extra, argv, named, key = case
     folder = root / cid
     folder.mkdir(parents=True)
@@ -233,25 +248,69 @@ def run_case(case, root: Path) -> dict:
     for name, data in extra.items():
         (folder / name).parent.mkdir(parents=True, exist_ok=True)
         (folder / name).write_bytes(data if isinstance(data, bytes) else data.encode())
-    user = _files(folder)  # every file there is the user's: none may change or go
-    cmd = [sys.executable, "-m", "vga_fmu.cli", command, "s.yaml"] + list(argv)
+    argv = [command, "s.yaml"] + list(argv)
     if command == "run":
-        cmd += ["--backend", "direct", "--quiet"]
-    env = dict(os.environ, TMPDIR=str(root), VGA_FMU_MEMORY_LIMIT=str(MEMORY_LIMIT // 4))
-    out = {"id": cid, "outcome": None, "lost": False, "stderr": ""}
+        argv += ["--backend", "direct", "--quiet"]
+    env = {"TMPDIR": str(root), "VGA_FMU_MEMORY_LIMIT": str(MEMORY_LIMIT // 4)}
+    return folder, argv, env
+
+
+def _fresh(argv, folder: Path, env: dict):
+    """(exit status, stderr) of the command in a fresh interpreter; None: not done within TIME_LIMIT."""
     try:
-        proc = subprocess.run(cmd, cwd=folder, env=env, capture_output=True, text=True, errors="replace",
-                              timeout=TIME_LIMIT, preexec_fn=_limits)
+        proc = subprocess.run([sys.executable, "-m", "vga_fmu.cli", *argv], cwd=folder, env=dict(os.environ, **env),
+                              capture_output=True, text=True, errors="replace", timeout=TIME_LIMIT,
+                              preexec_fn=_limits)
     except subprocess.TimeoutExpired:
+        return None, ""
+    return proc.returncode, proc.stderr
+
+
+def _in_process(argv, folder: Path, env: dict):
+    """(exit status, stderr) of ``vga_fmu.cli.main(argv)`` run in ``folder`` with ``env`` (one at a time:
+    it changes the working folder and the environment of this process, and restores both)."""
+    from vga_fmu.cli import main
+
+    cwd, saved = os.getcwd(), {k: os.environ.get(k) for k in env}
+    err, out = io.StringIO(), io.StringIO()
+    os.chdir(folder)
+    os.environ.update(env)
+    tempfile.tempdir = None  # TMPDIR is read again
+    try:
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+            try:
+                rc = main(argv)
+            except SystemExit as e:  # argparse's usage errors
+                rc = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+            except BaseException:  # noqa: BLE001 - a crash is what the campaign counts
+                traceback.print_exc(file=err)
+                rc = -1
+    finally:
+        os.chdir(cwd)
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+        tempfile.tempdir = None
+    return rc, err.getvalue()
+
+
+def run_case(case, root: Path) -> dict:
+    cid, named, key = case[0], case[5], case[6]
+    folder, argv, env = _prepare(case, root)
+    user = _files(folder)  # every file there is the user's: none may change or go
+    out = {"id": cid, "outcome": None, "lost": False, "stderr": "", "fresh": cid in FRESH}
+    rc, err = (_fresh if cid in FRESH else _in_process)(argv, folder, env)
+    if rc is None:
         out["outcome"] = "hang"
     else:
-        err = proc.stderr
         out["stderr"] = err
         problems = [ln.strip() for ln in err.splitlines()
                     if ln.strip() and not ln.startswith(tuple("0123456789")) and ln.strip() != "nothing written"]
-        if "Traceback" in err or proc.returncode < 0 or proc.returncode not in (0, 1, 2):
+        if "Traceback" in err or rc < 0 or rc not in (0, 1, 2):
             out["outcome"] = "crash"
-        elif proc.returncode == 0:
+        elif rc == 0:
             out["outcome"] = "silent"
         elif problems and all(named in p and key in p for p in problems):
             out["outcome"] = "clear"
@@ -266,8 +325,12 @@ def run_case(case, root: Path) -> dict:
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
     root = tmp_path_factory.mktemp("campaign")
+    assert FRESH <= {c[0] for c in CASES}
     with ThreadPoolExecutor(max_workers=max(2, min(4, os.cpu_count() or 2))) as pool:
-        results = list(pool.map(lambda c: run_case(c, root), CASES))
+        fresh = pool.map(lambda c: run_case(c, root), [c for c in CASES if c[0] in FRESH])
+        here = [run_case(c, root) for c in CASES if c[0] not in FRESH]  # meanwhile, one at a time
+        by_id = {r["id"]: r for r in [*fresh, *here]}
+    results = [by_id[c[0]] for c in CASES]
     counts = {k: sum(r["outcome"] == k for r in results) for k in ("clear", "unclear", "silent", "crash", "hang")}
     counts["lost"] = sum(r["lost"] for r in results)
     print(f"\ncampaign: tried {len(results)} / " + " / ".join(f"{k} {v}" for k, v in counts.items()))
