@@ -2,7 +2,8 @@
 project's scenarios/, sweeps/ and fmus/), each command as the README writes it.
 
 Fast variants, where a command is long, append options to the README's own command (listed in
-:data:`FAST`, with the reason); set ``VGA_FMU_SLOW_DOCS=1`` to run every command in full. Not run:
+:data:`FAST`, with the reason); the e2e tier (``test_readme_command_in_full``) runs each of those in
+full, and ``VGA_FMU_SLOW_DOCS=1`` runs every command in full in the default one too. Not run:
 ``python -m pip install ...`` (this test runs in the environment that exact command made; .ci/run
 executes it) and ``python -m pytest`` (this suite itself).
 """
@@ -31,10 +32,14 @@ FAST = {
     "vga-fmu run scenarios/full_car_braking.yaml": None,  # its metrics need 5 of its 8 s
     "vga-fmu run scenarios/full_car_iso8608_C.yaml": None,  # its metrics need the whole 12 s
     "vga-fmu paper": ("--only 4,5,7", "Figs. 6, 11, 12 run FMUs and 90 co-simulations"),
+    "vga-fmu run scenarios/quarter_car_iso8608_C.yaml": None,  # its metrics need the whole 12 s
+    "vga-fmu run scenarios/full_car_bump_left.yaml": None,  # three full cars over 3 s
+    "vga-fmu check fmus/*.fmu --junit check.xml": ("--quick", "the behaviour checks run all twelve FMUs"),
 }
 #: sweeps that are loaded, not run, unless VGA_FMU_SLOW_DOCS is set: command -> their number of points
 SWEEPS = {"vga-fmu sweep sweeps/fig12_power.yaml --workers 2": 90,  # 90 co-simulations of five FMUs
           "vga-fmu sweep sweeps/full_car_map.yaml --workers 2": 9}  # 9 x 12 s of three full cars
+FIG12_SWEEP = "vga-fmu sweep sweeps/fig12_power.yaml --workers 2"
 #: `vga-fmu test scenarios/`: run on the actuator scenarios only unless VGA_FMU_SLOW_DOCS is set (the
 #: quarter- and full-car ones take minutes; each of their expectations was measured on a full run)
 TEST_ALL = "vga-fmu test scenarios/ --junit report.xml"
@@ -108,18 +113,36 @@ def test_the_readme_has_the_commands_this_test_knows():
 
 @pytest.mark.parametrize("cmd", COMMANDS)
 def test_readme_command(workdir, cmd):
+    _run(workdir, cmd, SLOW)
+
+
+#: the commands the default tier runs in a fast variant (or only loads, or validates)
+SHORTENED = [c for c in COMMANDS if c in FAST or c in SWEEPS or c == TEST_ALL]
+
+
+@pytest.mark.e2e
+@pytest.mark.parametrize("cmd", SHORTENED)
+def test_readme_command_in_full(workdir, cmd):
+    _run(workdir, cmd, True)
+
+
+def _run(workdir, cmd, slow: bool):
     if cmd.startswith("python -m pip install"):
         pytest.skip("this test runs in the environment this command made (.ci/run executes it)")
     if cmd == "python -m pytest":
         pytest.skip("the test suite itself")
     argv = _argv(cmd, workdir)
-    if cmd in SWEEPS and not SLOW:
+    if cmd in SWEEPS and not slow:
         from vga_fmu import sweep
 
         sw = sweep.load(workdir / argv[2])  # the sweep file loads and names the shipped scenario
         assert len(sw.points) == SWEEPS[cmd]
         return
-    if cmd == TEST_ALL and not SLOW:  # the same command on a folder of the actuator scenarios
+    if cmd == FIG12_SWEEP and slow and (workdir / "results" / "paper" / "fig12_sweep").is_dir():
+        # `vga-fmu paper` ran this sweep as its Fig. 12: the same command resumes from its cache there
+        # (every point cached, the table and plot written again): the 90 co-simulations run once
+        argv += ["--out", "results/paper/fig12_sweep"]
+    if cmd == TEST_ALL and not slow:  # the same command on a folder of the actuator scenarios
         fast = workdir / "fast_scenarios"
         fast.mkdir(exist_ok=True)
         for name in FAST_SCENARIOS:
@@ -129,11 +152,11 @@ def test_readme_command(workdir, cmd):
     if cmd.startswith("vga-fmu compare result.csv"):  # "your tool's CSV": here the reference's own numbers
         shutil.copy(workdir / "refs" / "VgaActuator_ref.csv", workdir / "result.csv")
     fast = FAST.get(cmd, ())
-    if fast is None and not SLOW:
+    if fast is None and not slow:
         argv[1] = "validate"  # vga-fmu validate SCENARIO: the scenario and options are right
-    elif fast and not SLOW:
+    elif fast and not slow:
         argv += shlex.split(fast[0])
-    r = subprocess.run(argv, cwd=workdir, capture_output=True, text=True, timeout=600)
+    r = subprocess.run(argv, cwd=workdir, capture_output=True, text=True, timeout=3600 if slow else 600)
     assert r.returncode == 0, f"{cmd}\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
     if argv[1:2] == ["run"]:
         assert "per-step code:" in r.stdout
