@@ -35,6 +35,7 @@ def test_every_fmu_and_every_published_variable_with_its_start_and_range():
         section = text.split(f"\n## {name}\n", 1)[1].split("\n## ", 1)[0]
         published = contract.load(name)
         assert f"Contract version {published['version']};" in section
+        assert ", ".join(f"`{c}`" for c in published["behaviour"]) + "." in section
         for v in published["variables"]:
             (row,) = [ln for ln in section.splitlines() if ln.startswith(f"| `{v['name']}` |")]
             cells = [c.strip() for c in row.strip("|").split(" | ")]

@@ -1,7 +1,7 @@
 """docs/fmus.md, the catalogue of the FMUs, generated from their slave classes.
 
 Every FMU of :data:`vga_fmu.fmi.models.FMU_MODULES`, in that order: its description (the slave
-class's docstring), its steps and published contract version, and its inputs, outputs and parameters
+class's docstring), its steps, its published contract version and behaviour checks, and its inputs, outputs and parameters
 with unit, start value, range and description, exactly as :meth:`VgaSlave.interface` declares them
 (the rows the model description and the contract are made from). Nothing in the file is written by
 hand; tests/test_catalogue.py fails when it is stale.
@@ -65,7 +65,7 @@ def _names(rows) -> str:
     return ", ".join(f"`{r['name']}`" for r in rows) or "(none)"
 
 
-def _section(name: str, cls, version: str | None) -> list[str]:
+def _section(name: str, cls, published: dict | None) -> list[str]:
     rows = cls.interface()
     ins = [r for r in rows if r["causality"] == "input"]
     outs = [r for r in rows if r["causality"] == "output"]
@@ -74,8 +74,11 @@ def _section(name: str, cls, version: str | None) -> list[str]:
     steps += ("; validated for steps up to " + _num(cls.H_VALIDATED) + " s (a longer one warns)"
               if cls.H_VALIDATED is not None else "")
     lines = [f"## {name}", "", " ".join(inspect.getdoc(cls).split()), "",
-             f"{steps}. Contract version {version or '(unpublished)'}; "
+             f"{steps}. Contract version {published['version'] if published else '(unpublished)'}; "
              f"{len(ins)} inputs, {len(outs)} outputs, {len(pars)} parameters.", ""]
+    if published:
+        lines += ["Behaviour checks of its contract (`vga-fmu check`; docs/contract.md): "
+                  + ", ".join(f"`{c}`" for c in published["behaviour"]) + ".", ""]
     if ins:
         lines += ["Inputs:", ""]
         lines += _table(["name", "unit", "start", "range", "description"],
@@ -110,7 +113,7 @@ def render() -> str:
                      f"{_names([r for r in rows if r['causality'] == 'output'])} | {_cell(what)} |")
     lines.append("")
     for name, cls in classes.items():
-        lines += _section(name, cls, contract.load(name)["version"] if name in published else None)
+        lines += _section(name, cls, contract.load(name) if name in published else None)
     return "\n".join(lines).rstrip("\n") + "\n"
 
 
