@@ -19,19 +19,16 @@ The test asserts that every case is clear and nothing is lost, and prints the co
 
 from __future__ import annotations
 
-import contextlib
-import io
 import os
 import resource
 import subprocess
 import sys
-import tempfile
-import traceback
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
 import yaml
+from inprocess import run_cli
 
 #: seconds a case may take (a validation is well under one)
 TIME_LIMIT = 60
@@ -266,42 +263,12 @@ def _fresh(argv, folder: Path, env: dict):
     return proc.returncode, proc.stderr
 
 
-def _in_process(argv, folder: Path, env: dict):
-    """(exit status, stderr) of ``vga_fmu.cli.main(argv)`` run in ``folder`` with ``env`` (one at a time:
-    it changes the working folder and the environment of this process, and restores both)."""
-    from vga_fmu.cli import main
-
-    cwd, saved = os.getcwd(), {k: os.environ.get(k) for k in env}
-    err, out = io.StringIO(), io.StringIO()
-    os.chdir(folder)
-    os.environ.update(env)
-    tempfile.tempdir = None  # TMPDIR is read again
-    try:
-        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
-            try:
-                rc = main(argv)
-            except SystemExit as e:  # argparse's usage errors
-                rc = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
-            except BaseException:  # noqa: BLE001 - a crash is what the campaign counts
-                traceback.print_exc(file=err)
-                rc = -1
-    finally:
-        os.chdir(cwd)
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-        tempfile.tempdir = None
-    return rc, err.getvalue()
-
-
 def run_case(case, root: Path) -> dict:
     cid, named, key = case[0], case[5], case[6]
     folder, argv, env = _prepare(case, root)
     user = _files(folder)  # every file there is the user's: none may change or go
     out = {"id": cid, "outcome": None, "lost": False, "stderr": "", "fresh": cid in FRESH}
-    rc, err = (_fresh if cid in FRESH else _in_process)(argv, folder, env)
+    rc, err = (_fresh if cid in FRESH else run_cli)(argv, folder, env)
     if rc is None:
         out["outcome"] = "hang"
     else:

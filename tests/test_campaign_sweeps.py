@@ -1,6 +1,7 @@
 """The sweep campaign: damaged cache entries and a second sweep into the same ``--out``, through the CLI.
 
-Each case runs ``vga-fmu sweep`` in a fresh interpreter on a folder of its own:
+Each case runs ``vga-fmu sweep`` on a folder of its own (a cache case through ``vga_fmu.cli.main(argv)``
+in this process, a folder case in fresh interpreters: two at the same time is its point):
 
 * a **cache** case copies the folder of a finished sweep, damages one cache entry
   (valid JSON that is not an object, metrics that are strings, NaN, missing, ...)
@@ -35,6 +36,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from inprocess import run_cli
 
 TIME_LIMIT = 120
 KIN = "vga_fmu.sweep:kinematics_point"
@@ -149,7 +151,7 @@ def run_cache_case(case, root: Path, reference: Path, env) -> dict:
     out = folder / "out"
     victim = sorted((out / "cache").glob("*.json"))[1]
     victim.write_text(damage(json.loads(victim.read_text())))
-    rc, err = _wait(_cli(folder / "a.yaml", out, env, folder))
+    rc, err = run_cli(["sweep", folder / "a.yaml", "--out", out, "--workers", "1", "--allow-import"], folder)
     r = {"id": cid, "stderr": err}
     if rc is None:
         r["outcome"] = "hang"
@@ -225,8 +227,9 @@ def campaign(tmp_path_factory):
     rc, err = _wait(_cli(reference / "a.yaml", reference / "out", env, reference))
     assert rc == 0, err
     with ThreadPoolExecutor(max_workers=2) as pool:
-        results = list(pool.map(lambda c: run_cache_case(c, root, reference, env), CACHE_CASES))
-        results += list(pool.map(lambda c: run_folder_case(c, root, env), FOLDER_CASES))
+        folders = pool.map(lambda c: run_folder_case(c, root, env), FOLDER_CASES)
+        results = [run_cache_case(c, root, reference, env) for c in CACHE_CASES]  # meanwhile, one at a time
+        results += list(folders)
     counts = {k: sum(r["outcome"] == k for r in results) for k in ("clear", "unclear", "silent", "crash", "hang")}
     print(f"\nsweep campaign: tried {len(results)} / " + " / ".join(f"{k} {v}" for k, v in counts.items()))
     for r in results:
