@@ -12,6 +12,8 @@ The default ``python -m pytest`` deselects ``e2e`` and ``campaign`` (pyproject.t
 ``@pytest.mark.e2e``.
 """
 
+import os
+import resource
 from pathlib import Path
 
 import pytest
@@ -92,6 +94,24 @@ def pytest_collection_modifyitems(config, items):
         tier = TIERS.get(Path(str(item.fspath)).stem)
         if tier is not None:
             item.add_marker(tier)
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its children waited for (user + system)."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    """With VGA_FMU_TEST_CPU=FILE, append each test's CPU seconds (setup, call and teardown, with the
+    subprocesses it waited for) to FILE: what the test costs on an idle machine, whatever the load."""
+    path = os.environ.get("VGA_FMU_TEST_CPU")
+    start = _cpu() if path else 0.0
+    yield
+    if path:
+        with open(path, "a", encoding="utf-8") as f:
+            f.write(f"{_cpu() - start:.3f} {item.nodeid}\n")
 
 
 @pytest.fixture(scope="session")
