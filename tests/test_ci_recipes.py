@@ -55,6 +55,7 @@ def test_both_recipes_run_the_same_commands_and_publish_junit():
     assert gl_job["artifacts"]["when"] == "always" and gl_job["artifacts"]["reports"]["junit"] == "reports/*.xml"
 
 
+@pytest.mark.e2e  # the CI recipes' commands: 8 s
 def test_recipe_command_lines_run(tmp_path, fmu_paths):
     """Each ``vga-fmu`` line of the recipe, run as written in a copy of the project holding the built
     FMUs and the actuator scenarios. The ``pip install`` line is not run: this test runs in the

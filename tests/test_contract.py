@@ -123,6 +123,7 @@ def test_every_built_fmu_keeps_its_contract_interface(fmu_paths):
         assert claim["version"] == load(name)["version"] and claim["interfaceHash"] == load(name)["interface_hash"]
 
 
+@pytest.mark.e2e  # every behaviour check on twelve FMUs: 12 s
 def test_vga_fmu_check_passes_every_shipped_fmu(fmu_paths, tmp_path):
     junit = tmp_path / "check.xml"
     rc, out = vga_fmu_check([*fmu_paths.values(), "--junit", junit], cwd=tmp_path)
@@ -142,6 +143,7 @@ def test_vga_fmu_check_passes_every_shipped_fmu(fmu_paths, tmp_path):
 
 # --- the checker against mutants --------------------------------------------------------------
 
+@pytest.mark.e2e  # a build and a check per mutant: 13 s
 def test_every_mutant_is_caught_by_the_check_meant_for_it(fmu_paths, tmp_path):
     paths = {n: mutate(fmu_paths["VgaActuator"], tmp_path / f"{n}.fmu", xml=x, append=a)
              for n, (x, a, _, _) in MUTANTS.items()}

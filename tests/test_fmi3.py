@@ -253,8 +253,8 @@ def _run_scenario(name, stop, fmi3=None, **over):
 
 @pytest.mark.parametrize("scenario, stop, mixed", [
     ("fig11_force_tracking.yaml", 0.2, ("drive", "kinematics")),
-    ("quarter_car_bump.yaml", 0.1, ("actuator", "car")),
-    ("full_car_bump_left.yaml", 0.05, ("car", "ctl", "vga_FL", "em_RR")),
+    pytest.param("quarter_car_bump.yaml", 0.1, ("actuator", "car"), marks=pytest.mark.e2e),  # 4 s
+    pytest.param("full_car_bump_left.yaml", 0.05, ("car", "ctl", "vga_FL", "em_RR"), marks=pytest.mark.e2e),  # 9 s
 ])
 def test_master_fmi2_fmi3_and_mixed_agree_bit_for_bit(fmu_paths, fmu3_paths, scenario, stop, mixed):
     r2 = _run_scenario(scenario, stop)
@@ -386,6 +386,7 @@ def test_reference_fmusim_runs_the_fmi3_build(fmu_paths, fmu3_paths, tmp_path):
     assert got["E_elec"][-1] == pytest.approx(421.139233, abs=1e-6)
 
 
+@pytest.mark.e2e  # every behaviour check on twelve FMUs: 9 s
 def test_vga_fmu_check_runs_on_the_fmi3_builds(fmu3_paths, tmp_path):
     """The contract checks hold the FMI 3.0 builds too: every interface check on all twelve, the
     behaviour checks on VgaActuator (through fmpy's FMU3Slave), and the contract they claim."""

@@ -32,7 +32,9 @@ def test_cornering_contract_keys():
     assert m["vga_power_mean"].terms == tuple(f"vga_{c}.E_elec" for c in ("FL", "FR", "RL", "RR"))
 
 
-@pytest.mark.parametrize("geometry", [{}, {"h_rc_f": 0.0, "h_rc_r": 0.0, "h_pc": 0.0}], ids=["saloon", "ground"])
+@pytest.mark.parametrize("geometry", [pytest.param({}, id="saloon"),
+                                      pytest.param({"h_rc_f": 0.0, "h_rc_r": 0.0, "h_pc": 0.0}, id="ground",
+                                                   marks=pytest.mark.e2e)])  # 8 s each
 def test_short_cornering_through_the_fmus(tmp_path, geometry):
     """0.5 g reached in 0.5 s, held 1.5 s: the passive car rolls as the analytic roll stiffness
     says, the VGA car on its tyres only; the EM car pays the copper loss of the roll moment that

@@ -46,6 +46,7 @@ def _repro(tmp_path, fmu_dir, *args):
 
 @linux
 @pytest.mark.skipif(shutil.which("gdb") is None or shutil.which("nm") is None, reason="needs gdb and nm")
+@pytest.mark.e2e  # many fresh processes: 12 s
 def test_libcosim_processes_exit_clean_with_the_exit_guard(tmp_path, fmu_dir):
     # the defect: without the guard, the exit-time finalizePythonInterpreter finds pyState still
     # holding the control block its static destructor has already freed (the check can fail)

@@ -63,6 +63,7 @@ def test_force_reference_follows_the_steady_state_force():
     np.testing.assert_allclose(v, expected, rtol=1e-12)  # (11) at alpha = 0 is linear in sin(gamma)
 
 
+@pytest.mark.e2e  # the 13-point Fig. 12 sweep and Fig. 11 through the master: 30 s
 def test_fig12_without_friction_is_the_inertial_copper_loss(paper_run):
     out, _, _ = paper_run
     rows = table(out)
@@ -78,6 +79,7 @@ def test_fig12_without_friction_is_the_inertial_copper_loss(paper_run):
         assert p[0] < p[1] < p[2], f"mean power without friction does not grow with frequency (A/{div})"
 
 
+@pytest.mark.e2e  # the 13-point Fig. 12 sweep and Fig. 11 through the master: 30 s
 def test_fig12_friction_dominates_below_10_hz(paper_run):
     out, summary, _ = paper_run
     rows = table(out)
@@ -93,6 +95,7 @@ def test_fig12_friction_dominates_below_10_hz(paper_run):
         assert with_f - without == pytest.approx(fric, rel=0.15), f
 
 
+@pytest.mark.e2e  # the 13-point Fig. 12 sweep and Fig. 11 through the master: 30 s
 def test_fig12_regeneration_and_alpha(paper_run):
     out, summary, _ = paper_run
     rows = table(out)
@@ -106,6 +109,7 @@ def test_fig12_regeneration_and_alpha(paper_run):
     assert summary["fig12"]["alpha_effect_max_abs_W"] == pytest.approx(abs(a15 - a0))
 
 
+@pytest.mark.e2e  # the 13-point Fig. 12 sweep and Fig. 11 through the master: 30 s
 def test_fig11_through_the_master(paper_run):
     out, summary, _ = paper_run
     n = summary["fig11"]
@@ -117,6 +121,7 @@ def test_fig11_through_the_master(paper_run):
     assert float(rows[-1]["time_s"]) == pytest.approx(0.2, abs=2e-4)
 
 
+@pytest.mark.e2e  # the 13-point Fig. 12 sweep and Fig. 11 through the master: 30 s
 def test_paper_files_and_resume(paper_run):
     out, _, sw = paper_run
     for name in ("fig11.csv", "fig11.png", "fig12.csv", "fig12.png", "fig12_no_regen.png", "fig12_alpha.png",

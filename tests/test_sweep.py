@@ -214,6 +214,7 @@ DASK_DRIVER = textwrap.dedent("""
 """)
 
 
+@pytest.mark.e2e  # starts a Dask cluster: 9 s
 def test_dask_cluster_gives_the_local_table(tmp_path):
     """The same sweep on a dask.distributed.LocalCluster(n_workers=2, processes=True): the same table.
 
