@@ -147,6 +147,7 @@ def test_compiled_files_say_why_not(monkeypatch, tmp_path):
     assert files == [] and "Cython is not installed" in note
 
 
+@pytest.mark.e2e  # a whole build without a compiler: 4 s
 def test_a_failing_compiler_is_a_note_not_a_failed_build(monkeypatch, tmp_path):
     pytest.importorskip("Cython")
     monkeypatch.delenv(compiled.ENV_PURE, raising=False)

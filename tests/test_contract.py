@@ -245,6 +245,7 @@ def test_docs_list_every_check_with_its_bound_and_every_fmus_checks():
         assert row == ", ".join(load(name)["behaviour"]), name
 
 
+@pytest.mark.e2e  # 4 s
 def test_check_against_reference_results_written_by_vga_fmu_reference(fmu_paths, tmp_path):
     """`vga-fmu reference` then `vga-fmu check --reference`: the same FMU passes each output's
     comparison; a reference with one output shifted fails naming that output."""

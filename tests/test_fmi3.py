@@ -299,6 +299,7 @@ print('done', len(r), flush=True)
 
 @pytest.mark.skipif(not sys.platform.startswith("linux") or shutil.which("gdb") is None
                     or shutil.which("nm") is None, reason="the defect and the guard are Linux-only; needs gdb, nm")
+@pytest.mark.e2e  # two runs under gdb: 3 s
 def test_pythonfmu3_has_the_exit_defect_and_the_guard_covers_it(fmu3_paths, tmp_path):
     """pythonfmu3 keeps pythonfmu 0.7's static ``pyState`` reset from a library destructor: without
     the guard the exit-time ``finalizePythonInterpreter`` finds the freed control block (the stale

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from vga_fmu.cosim import run_scenario
 
@@ -52,6 +53,7 @@ def master_run(fmu_dir):
     return ref
 
 
+@pytest.mark.e2e  # 6 s
 def test_the_docs_full_car_host_example_reproduces_the_master(fmu_paths, tmp_path):
     fmu_dir = Path(fmu_paths["FullCar"]).parent
     (tmp_path / "example.py").write_text(example_code())

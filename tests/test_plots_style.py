@@ -90,6 +90,7 @@ def test_below_floor_panels_say_so(tmp_path):
     assert len(files) == len(sc.plots)
 
 
+@pytest.mark.e2e  # every paper figure drawn: 4 s
 def test_paper_figures_are_labelled(tmp_path):
     from vga_fmu.analysis import figures as F
 

@@ -197,6 +197,7 @@ def test_a_body_held_by_the_vga_alone_returns_to_its_ride_height():
     assert new[int(1.0 / 1e-3)][1] > 2e-3  # a levelling band well below the body mode: no snap back
 
 
+@pytest.mark.e2e  # 4 s
 def test_the_levelling_integral_takes_up_a_payload():
     """The car weighs 30 kg more than the design load m_l (m_s g = 380 kg g carried by the VGA,
     whose controller assumes 350 kg): the proportional levelling alone leaves 294 N / k_level =

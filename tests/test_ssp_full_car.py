@@ -52,6 +52,7 @@ def test_the_full_car_export_passes_the_structural_check(export):
     assert len(res.components) == 17
 
 
+@pytest.mark.e2e  # libcosim on the full car: 3 s (the quarter car's in tests/test_ssp.py stays)
 def test_libcosim_runs_the_full_car_like_the_master(export):
     pytest.importorskip("libcosimpy", reason="libcosimpy (OSP libcosim) is in the test extra for Python >= 3.11")
     res, fmu_dir = export

@@ -375,6 +375,7 @@ def _can_hide(folder: Path) -> bool:
         return False
 
 
+@pytest.mark.e2e  # starts a Dask cluster: 13 s of CPU, 100 s of waiting
 def test_dask_workers_get_the_files_a_point_needs(tmp_path, fmu_paths):
     """A real scheduler and two workers, each a process of its own started in an empty folder, on a
     2-point sweep whose scenario, wiring, input table and FMUs exist only in the sweep's folder: the
@@ -479,6 +480,7 @@ def test_the_map_report_takes_its_power_columns_from_the_sweep_file(tmp_path):
     assert "vga_power_mean" in doc["plot"]["y"][1]["y"] and "vga_bus_power_mean" not in str(doc)
 
 
+@pytest.mark.e2e  # 8 s
 def test_paper_refuses_a_fig12_folder_of_another_sweep(tmp_path):
     """`vga-fmu paper --fig12-sweep` into a Fig. 12 folder another sweep wrote: exit 2 and one line, no traceback."""
     (tmp_path / "out" / "fig12_sweep").mkdir(parents=True)

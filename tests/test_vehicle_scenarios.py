@@ -144,6 +144,7 @@ def test_a_car_without_passive_spring_levels_after_a_road_step():
     assert np.all(np.abs(old["car.travel"][old["time"] >= 3.5]) > 5e-3)
 
 
+@pytest.mark.e2e  # three 12 s road runs: 10 s
 def test_levelling_keeps_the_class_c_comfort():
     """Class C, 80 km/h, the shipped scenario (default car, k_s = 20 kN/m): with the levelling the
     Wk-weighted body acceleration is not worse than with the plain skyhook law (measured 1.114
