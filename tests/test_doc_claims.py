@@ -124,6 +124,10 @@ def test_readme_is_a_front_page_whose_links_exist():
     for link in links:
         assert (ROOT / link).exists(), link
     assert (ROOT / "LICENSE").is_file() and "MIT" in (ROOT / "LICENSE").read_text()
+    from vga_fmu.fmi.models import FMU_MODULES
+
+    words = {12: "twelve", 13: "thirteen", 14: "fourteen"}
+    assert f"* {words.get(len(FMU_MODULES), len(FMU_MODULES))} FMUs: the actuator's five components" in readme
 
 
 def test_docs_do_not_open_with_an_issue_number():
