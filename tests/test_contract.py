@@ -124,6 +124,7 @@ def test_every_built_fmu_keeps_its_contract_interface(fmu_paths):
         assert claim["version"] == load(name)["version"] and claim["interfaceHash"] == load(name)["interface_hash"]
 
 
+@pytest.mark.e2e  # every behaviour check on twelve FMUs: 12 s
 def test_vga_fmu_check_passes_every_shipped_fmu(fmu_paths, tmp_path):
     junit = tmp_path / "check.xml"
     rc, out = vga_fmu_check([*fmu_paths.values(), "--junit", junit], cwd=tmp_path)
@@ -143,6 +144,7 @@ def test_vga_fmu_check_passes_every_shipped_fmu(fmu_paths, tmp_path):
 
 # --- the checker against mutants --------------------------------------------------------------
 
+@pytest.mark.e2e  # a build and a check per mutant: 13 s
 def test_every_mutant_is_caught_by_the_check_meant_for_it(fmu_paths, tmp_path):
     paths = {n: mutate(fmu_paths["VgaActuator"], tmp_path / f"{n}.fmu", xml=x, append=a)
              for n, (x, a, _, _) in MUTANTS.items()}
@@ -244,6 +246,7 @@ def test_docs_list_every_check_with_its_bound_and_every_fmus_checks():
         assert row == ", ".join(load(name)["behaviour"]), name
 
 
+@pytest.mark.e2e  # 4 s
 def test_check_against_reference_results_written_by_vga_fmu_reference(fmu_paths, tmp_path):
     """`vga-fmu reference` then `vga-fmu check --reference`: the same FMU passes each output's
     comparison; a reference with one output shifted fails naming that output."""

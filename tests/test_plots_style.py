@@ -113,6 +113,7 @@ def test_coinciding_curves_stay_visible_and_units_scale(tmp_path):
     plt.close(fig)
 
 
+@pytest.mark.e2e  # every paper figure drawn: 4 s
 def test_paper_figures_are_labelled(tmp_path):
     from vga_fmu.analysis import figures as F
 
