@@ -2,7 +2,7 @@
 
 pythonfmu 0.7 releases the Python objects of an instance whose ``do_step`` raised once when it
 reports the exception and again in fmi2FreeInstance, and the process dies at a later
-instantiation (``benchmarks/pythonfmu_fatal/repro.py``). The FMI standard allows no call to an
+instantiation (``tools/upstream/pythonfmu_fatal/repro.py``). The FMI standard allows no call to an
 FMU after fmi2Fatal anyway: the check host makes none (not even fmi2FreeInstance), refuses to
 instantiate it again in that process, and ``vga-fmu check`` runs the checks still to come in a
 fresh process. The FMU here is a trivial one built with ``pythonfmu build`` (no project code),
@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-REPRO = ROOT / "benchmarks" / "pythonfmu_fatal" / "repro.py"
+REPRO = ROOT / "tools" / "upstream" / "pythonfmu_fatal" / "repro.py"
 
 pytestmark = [pytest.mark.fmu,
               pytest.mark.skipif(not sys.platform.startswith("linux"), reason="measured on Linux only")]

@@ -6,8 +6,8 @@ runs it in fmpy: instantiate, initialise, step until fmi2DoStep returns fmi2Fata
 (``--free``) fmi2FreeInstance, and instantiate again, ``--instances`` times. It prints the
 reference count of the FMU class after each stage::
 
-    python benchmarks/pythonfmu_fatal/repro.py --free      # SIGSEGV: at the 2nd instance or at exit
-    python benchmarks/pythonfmu_fatal/repro.py             # no fmi2FreeInstance after the fatal: runs
+    python tools/upstream/pythonfmu_fatal/repro.py --free      # SIGSEGV: at the 2nd instance or at exit
+    python tools/upstream/pythonfmu_fatal/repro.py             # no fmi2FreeInstance after the fatal: runs
 
 pythonfmu 0.7 releases the instance's Python objects (``pClass_``, ``pInstance_``, ``pMessages_``)
 when it reports the exception (PySlaveInstance.cpp, ``handle_py_exception`` calls ``cleanPyObject``,
