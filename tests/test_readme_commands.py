@@ -172,25 +172,13 @@ def _run(workdir, cmd, slow: bool):
         assert r.stdout.strip() == f"vga-fmu {__version__}"
 
 
-def test_readme_python_block(workdir, monkeypatch):
-    """The README's Python block; given ``signals`` (the Fig. 11 input it describes) only while the block
-    does not build its own (docs/vehicle-integration.md's does)."""
-    import numpy as np
-
+def test_readme_python_block(workdir):
+    """The fmpy block of docs/usage.md, as written, in a fresh process in a user's folder: it builds its
+    own input and reads every output it names."""
     (block,) = [b for b in readme_blocks("python") if "simulate_fmu" in b]
-    if "signals =" in block:  # as written, in a fresh process
-        r = subprocess.run([sys.executable, "-c", block], cwd=workdir, capture_output=True, text=True, timeout=600)
-        assert r.returncode == 0, r.stderr[-3000:]
-        return
-    t = np.arange(0.0, 10.0 + 5e-4, 1e-3)
-    signals = np.array([(x, 350 * 9.81 + 200 * math.sin(2 * math.pi * 10 * x), 0.0) for x in t],
-                       dtype=[("time", float), ("F_ref", float), ("alpha", float)])
-    monkeypatch.chdir(workdir)
-    ns = {"signals": signals}
-    exec(compile(block, "README.md", "exec"), ns)
-    r = ns["r"]
-    assert r["time"][1] - r["time"][0] == pytest.approx(1e-3)
-    assert {"F_act", "P_elec", "E_elec"} <= set(r.dtype.names)
+    r = subprocess.run([sys.executable, "-c", block], cwd=workdir, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "F_act at 10 s:" in r.stdout and "saturated: 0" in r.stdout, r.stdout
 
 
 # --- the code blocks of docs/*.md ------------------------------------------------------------------
