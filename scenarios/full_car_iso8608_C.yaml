@@ -27,6 +27,14 @@ inputs:
   em_car.z_r_FR: *FR
   em_car.z_r_RL: *RL
   em_car.z_r_RR: *RR
+  ctl.z_r_FL: *FL
+  ctl.z_r_FR: *FR
+  ctl.z_r_RL: *RL
+  ctl.z_r_RR: *RR
+  em_ctl.z_r_FL: *FL
+  em_ctl.z_r_FR: *FR
+  em_ctl.z_r_RL: *RL
+  em_ctl.z_r_RR: *RR
 simulation: {stop_time: 12.0, step: 1.0e-3}
 record:
   interval: 1.0e-3

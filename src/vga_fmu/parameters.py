@@ -231,8 +231,11 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "estimate: half the interior width; docs/full-vehicle.md", ANY),
         # suspension control of the full car (issue 10): vga_fmu.vehicle.suspension (C1)-(C6); the
         # heave part uses c_sky, k_level, T_level, ki_level, F_level_max per corner, as the Skyhook
-        _p("k_att", 20e3, "N/m", "Attitude stiffness on the roll and pitch travel modes, per corner equivalent",
-           "designed: as stiff as the passive spring k_s; docs/full-vehicle.md", NONNEGATIVE),
+        _p("k_att", 0.0, "N/m", "Attitude stiffness on the roll and pitch travel modes, per corner equivalent "
+           "(0: attitude by the feed-forward and the integral alone)",
+           "designed: 0, a stiffness on the roll and pitch travel stiffens the ride band (4-8 Hz); the "
+           "integral ki_att holds the attitude below 0.3 Hz; docs/full-vehicle.md, \"Never worse than "
+           "passive\"", NONNEGATIVE),
         _p("ki_att", 40e3, "N/(m.s)", "Attitude integral gain on the roll and pitch travel modes, per corner "
            "equivalent", "designed: k_att / ki_att = 0.5 s; docs/full-vehicle.md", NONNEGATIVE),
         _p("F_att_max", 1800.0, "N", "Bound on each attitude integral, as a force per corner",
@@ -241,6 +244,23 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "designed; docs/full-vehicle.md", NONNEGATIVE),
         _p("roll_split_f", 0.5, "1", "Share of the roll moment demand given to the front axle",
            "designed: equal; docs/full-vehicle.md", NONNEGATIVE),
+        # model-based ride control (FullCarController ride_model): the LQR of vga_fmu.vehicle.ride_lqr
+        # (L1)-(L4), designed at initialisation from the car's parameters and these design inputs;
+        # the weights are chosen by vga_fmu.vehicle.ride_design.design (docs/full-vehicle.md,
+        # "Model-based ride control")
+        _p("f_act_ride", 200.0, "Hz", "Force bandwidth of the actuators in the ride design model (first-order lag)",
+           "designed: the EM actuator's current loop, omega_c = 2 pi 200 Hz; for the VGA its measured force "
+           "loop; docs/full-vehicle.md, \"Model-based ride control\""),
+        _p("rho_ride", 0.01, "1", "Force weight of the ride design: the cost of (F_ref - F_nom)^2 / (m_l g)^2 "
+           "against the Wk-weighted seat acceleration in (m/s2)^2", "designed: the comfort-power trade-off; "
+           "docs/full-vehicle.md, \"Model-based ride control\""),
+        _p("w_s_ride", 0.168, "1", "Travel weight of the ride design: the cost of sum s_i^2 / (0.01 m)^2",
+           "designed by vga_fmu.vehicle.ride_design.design for the EM car at 80 km/h: travel and tyre load "
+           "within 0.95 of the passive car's; docs/full-vehicle.md", NONNEGATIVE),
+        _p("w_t_ride", 1.68, "1", "Tyre-load weight of the ride design: the cost of sum F_tyre,i^2 / (m_l g)^2",
+           "designed by vga_fmu.vehicle.ride_design.design, as w_s_ride", NONNEGATIVE),
+        _p("speed_ride", 80.0 / 3.6, "m/s", "Design speed of the ride design (its road model's lower band edge)",
+           "80 km/h, the shipped scenario's; docs/full-vehicle.md"),
         # direct-drive electromagnetic baseline (issue 10): EmActuator, vga_fmu.vehicle.em_actuator
         # (M1)-(M6), a tubular permanent-magnet actuator with a passive spring carrying the static
         # load after Gysen et al., IEEE TVT 59(3), 2010; the values are documented estimates
@@ -397,6 +417,11 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "F_att_max": (0.0, 1e6, "as F_level_max"),
     "k_ff": (0.0, 10.0, "none to ten times the load transfer"),
     "roll_split_f": (0.0, 1.0, "a share: all at the rear to all at the front"),
+    "f_act_ride": (0.1, 1e4, "a 0.1 Hz to a 10 kHz force loop"),
+    "rho_ride": (1e-9, 1e6, "a force nearly free to a force so dear that the law is the passive car's"),
+    "w_s_ride": (0.0, 1e6, "no travel weight to one that holds the body on the wheels"),
+    "w_t_ride": (0.0, 1e6, "as w_s_ride, for the tyre load"),
+    "speed_ride": (0.1, 100.0, "walking pace to 360 km/h"),
     # electromagnetic actuator
     "K_em": (1e-3, 1e4, "force constants 5 decades or more around the estimated 100 N/A"),
     "R_em": (1e-4, 1e3, "as R"),

@@ -26,14 +26,14 @@ weighted RMS (:func:`weighted_rms`) filters the whole record from its first
 sample (zero initial state) and takes the RMS over a window, so the window
 should start after the filter's settling (the 0.4 Hz high pass: about 2 s).
 
-numpy (results analysis, after a run; not bundled into FMUs).
+numpy (results analysis, after a run), imported by the functions that need it: the weighting's
+sections (:data:`WEIGHTINGS`, :func:`analog_sections`) are standard library only, so that the
+FullCarController FMU's ride design can bundle them.
 """
 
 from __future__ import annotations
 
 import math
-
-import numpy as np
 
 _Q = 1.0 / math.sqrt(2.0)
 
@@ -68,6 +68,8 @@ def analog_sections(name: str = "Wk") -> list[tuple[tuple, tuple, float]]:
 
 def response(f, name: str = "Wk") -> np.ndarray:
     """The analogue weighting W(j 2 pi f), (W5), at frequencies f [Hz] (complex)."""
+    import numpy as np
+
     p = 1j * 2.0 * math.pi * np.asarray(f, dtype=float)
     H = np.ones(p.shape, dtype=complex)
     for (b2, b1, b0), (a2, a1, a0), _ in analog_sections(name):
@@ -97,6 +99,8 @@ def digital_sections(dt: float, name: str = "Wk") -> list[tuple[tuple, tuple]]:
 
 def digital_response(f, dt: float, name: str = "Wk") -> np.ndarray:
     """Frequency response of :func:`weight` at f [Hz] (complex)."""
+    import numpy as np
+
     z1 = np.exp(-1j * 2.0 * math.pi * np.asarray(f, dtype=float) * dt)  # 1/z
     H = np.ones(z1.shape, dtype=complex)
     for (B0, B1, B2), (_, A1, A2) in digital_sections(dt, name):
@@ -106,6 +110,8 @@ def digital_response(f, dt: float, name: str = "Wk") -> np.ndarray:
 
 def weight(x, dt: float, name: str = "Wk") -> np.ndarray:
     """The signal x sampled every dt [s], weighted by (W5) from a zero initial state."""
+    import numpy as np
+
     y = [float(v) for v in np.asarray(x, dtype=float)]
     for (B0, B1, B2), (_, A1, A2) in digital_sections(dt, name):
         s1 = s2 = 0.0  # transposed direct form II
@@ -119,6 +125,8 @@ def weight(x, dt: float, name: str = "Wk") -> np.ndarray:
 
 def weighted_rms(x, dt: float, start: int = 0, stop: int | None = None, name: str = "Wk") -> float:
     """RMS of the weighted signal over samples start:stop (the filter runs from sample 0)."""
+    import numpy as np
+
     y = weight(x, dt, name)[start:stop]
     return float(np.sqrt(np.mean(y * y))) if y.size else float("nan")
 

@@ -45,7 +45,33 @@ without force,
 motion ratio MR gives MR times its force there; [F_min, F_max] the VGA's force
 range at alpha = 0, (11), as the quarter car's Skyhook). State: h_f, F_Iz, M_Iy, M_Ix. The integrals and the
 filter are advanced exactly for held inputs over a step (they are slow against
-the 1 ms steps). Standard library only.
+the 1 ms steps).
+
+Model-based mode (``ride_model``; docs/full-vehicle.md, "Model-based ride control"): the
+skyhook, levelling and attitude stiffnesses (c_sky, k_level, k_att) give way to the LQR law of
+:mod:`vga_fmu.vehicle.ride_lqr`, designed at construction from the car's parameters and the
+design inputs f_act_ride (the actuator's force bandwidth), rho_ride, w_s_ride, w_t_ride and
+speed_ride; the integrals, the levelling filter and the feed-forward stay:
+
+    F_ref,i = F_nom + dF_i / MR + dF_lqr,i, bounded to [F_min, F_max]                 (C7)
+    dF_lqr = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m + K_x x_w)
+
+(dF_i of (C5) with c_sky = k_level = k_att = 0; z_u,i' = v_b,i - s_i' the wheel velocities; d_i
+the tyre deflections z_u,i - z_r,i; F_m the controller's model of the actuators' force
+loops, F_m' = omega_act (F_ref - F_nom - F_m), driven by the bounded references; x_w the Wk filter
+of the seat acceleration). The seat acceleration is the controller's own estimate from (F4)-(F8)
+and (F11) with the measured travels and travel rates, its actuator model and a_x, a_y:
+
+    F_i = -k_s s_i - c_s s_i' + F_arb,i + MR F_m,i,   a_seat = z'' - x_s theta'' + y_s phi''        (C8)
+    d_i = z - x_i theta + y_i phi - z_r,i - s_i                                               (F1), (F2)
+
+with the tilted weight of (F7), (F8) from the body's heave z, pitch theta and roll phi (inertial)
+and the road heights z_r,i under the wheels (an ideal stand-in for the tyre deflections: in a car
+a wheel accelerometer's observer or a preview sensor). No accelerometer or tyre-load input: both
+have direct feedthrough from the actuator forces or the road and would close an algebraic loop
+through the actuators. F_m and x_w are advanced exactly over a
+step for held inputs (a zero-order hold: the design is the discrete LQR at the controller's
+step). Standard library only.
 """
 
 from __future__ import annotations
@@ -54,7 +80,23 @@ import math
 
 from ..parameters import Geometry, check, default
 from .full_car import FullCarParameters
+from .ride_lqr import expm_with_input, lqr, wk_state_space
 from .skyhook import F_range
+
+#: the design inputs of the model mode (FullCarController parameters)
+RIDE_PARAMETERS = ("f_act_ride", "rho_ride", "w_s_ride", "w_t_ride", "speed_ride")
+_DESIGNS: dict = {}  # (car, design inputs, step) -> gains: one design per process and parameter set
+
+
+def ride_gains(p: FullCarParameters, f_act_ride: float, rho_ride: float, w_s_ride: float, w_t_ride: float,
+               speed_ride: float, dt: float) -> list:
+    """The gains of (C7) for the car p and the design inputs, designed at the step dt (cached)."""
+    key = (p, f_act_ride, rho_ride, w_s_ride, w_t_ride, speed_ride, dt)
+    if key not in _DESIGNS:
+        if len(_DESIGNS) > 16:
+            _DESIGNS.clear()
+        _DESIGNS[key] = lqr(p, f_act_ride, rho_ride, w_s_ride, w_t_ride, speed_ride, dt)[0]
+    return _DESIGNS[key]
 
 
 class FullCarControl:
@@ -71,7 +113,10 @@ class FullCarControl:
                  ki_level: float = default("ki_level"), F_level_max: float = default("F_level_max"),
                  k_att: float = default("k_att"), ki_att: float = default("ki_att"),
                  F_att_max: float = default("F_att_max"), k_ff: float = default("k_ff"),
-                 roll_split_f: float = default("roll_split_f")):
+                 roll_split_f: float = default("roll_split_f"), ride_model: bool = False,
+                 f_act_ride: float = default("f_act_ride"), rho_ride: float = default("rho_ride"),
+                 w_s_ride: float = default("w_s_ride"), w_t_ride: float = default("w_t_ride"),
+                 speed_ride: float = default("speed_ride"), dt_ride: float = 1e-3):
         self.p = p if p is not None else FullCarParameters()
         self.g = g if g is not None else Geometry()
         for name, v in (("c_sky", c_sky), ("k_level", k_level), ("T_level", T_level), ("ki_level", ki_level),
@@ -90,12 +135,87 @@ class FullCarControl:
         self.mh = (p.m_body * p.pitch_arm, p.m_body * p.roll_arm)
         self.bounds = (4 * F_level_max, 2 * self.L * F_att_max, (p.t_f + p.t_r) * F_att_max)
         self.h_f = self.F_Iz = self.M_Iy = self.M_Ix = 0.0
+        self.ride_model = bool(ride_model)
+        self.F_m = [0.0] * 4
+        self.x_w = [0.0] * 6
+        self.K = None
+        if self.ride_model:
+            design = {n: check(n, v) for n, v in zip(RIDE_PARAMETERS, (f_act_ride, rho_ride, w_s_ride, w_t_ride,
+                                                                          speed_ride))}
+            self.dt_ride = check("dt_control", dt_ride)
+            self.K = ride_gains(p, dt=self.dt_ride, **design)
+            self._omega_act = 2.0 * math.pi * design["f_act_ride"]
+            self._wk = wk_state_space()
+            self._steps: dict = {}
+
+    def _step_map(self, h: float):
+        """(Phi, Gam) of the controller's states [F_m (4), x_w (6)] over h for held inputs
+        [F_ref - F_nom (4), a_seat], exact (zero-order hold)."""
+        m = self._steps.get(h)
+        if m is None:
+            if len(self._steps) > 8:
+                self._steps.clear()
+            Aw, Bw, _ = self._wk
+            wa = self._omega_act
+            A = [[0.0] * 10 for _ in range(10)]
+            B = [[0.0] * 5 for _ in range(10)]
+            for i in range(4):
+                A[i][i] = -wa
+                B[i][i] = wa
+            for r in range(6):
+                A[4 + r][4:] = list(Aw[r])
+                B[4 + r][4] = Bw[r]
+            m = self._steps[h] = expm_with_input(A, B, h)
+        return m
 
     def get_state(self) -> list[float]:
-        return [self.h_f, self.F_Iz, self.M_Iy, self.M_Ix]
+        return [self.h_f, self.F_Iz, self.M_Iy, self.M_Ix] + list(self.F_m) + list(self.x_w)
 
     def set_state(self, s) -> None:
-        self.h_f, self.F_Iz, self.M_Iy, self.M_Ix = (float(v) for v in s)
+        s = [float(v) for v in s]
+        if len(s) != 14:
+            raise ValueError(f"FullCarControl state has 14 values, got {len(s)}")
+        self.h_f, self.F_Iz, self.M_Iy, self.M_Ix = s[:4]
+        self.F_m, self.x_w = s[4:8], s[8:14]
+
+    def corner_forces(self, travels, travel_rates) -> list[float]:
+        """F_i of (C8) [N]: the suspension forces on the body, with the actuator model's F_m."""
+        p = self.p
+        s, sd = travels, travel_rates
+        arb = (-p.k_arb_f * (s[0] - s[1]), p.k_arb_f * (s[0] - s[1]), -p.k_arb_r * (s[2] - s[3]),
+               p.k_arb_r * (s[2] - s[3]))
+        return [-p.k_s * s[i] - p.c_s * sd[i] + arb[i] + p.MR * self.F_m[i] for i in range(4)]
+
+    def wheel_velocities(self, v_z, pitch_rate, roll_rate, travel_rates) -> list[float]:
+        """z_u,i' = v_b,i - s_i' [m/s]."""
+        return [v_z - x * pitch_rate + y * roll_rate - sd for (x, y), sd in zip(self.p.corners, travel_rates)]
+
+    def tyre_deflections(self, travels, body, road) -> list[float]:
+        """d_i of (C8) [m] from the travels, the body's (z, theta, phi) and the road heights."""
+        z, th, ph = body
+        return [z - x * th + y * ph - zr - s for (x, y), s, zr in zip(self.p.corners, travels, road)]
+
+    def seat_acceleration(self, travels, travel_rates, body=(0.0, 0.0, 0.0), a_x=0.0, a_y=0.0) -> float:
+        """(C8): the seat acceleration [m/s2] from the travels, travel rates, F_m, the body's attitude
+        (z, theta, phi) and a_x, a_y."""
+        p = self.p
+        F = self.corner_forces(travels, travel_rates)
+        mg = p.m_body * p.g
+        z2 = sum(F) / p.m_body
+        th2 = (-sum(x * f for (x, _), f in zip(p.corners, F)) - p.m_body * p.pitch_arm * a_x
+               + mg * p.pitch_arm * body[1]) / p.I_yy
+        ph2 = (sum(y * f for (_, y), f in zip(p.corners, F)) + p.m_body * p.roll_arm * a_y
+               + mg * p.roll_arm * body[2]) / p.I_xx
+        return z2 - p.x_seat * th2 + p.y_seat * ph2
+
+    def lqr_force(self, v_z, pitch_rate, roll_rate, travels, travel_rates, body, road) -> list[float]:
+        """dF_lqr of (C7) [N] per corner (zero unless in the model mode)."""
+        if self.K is None:
+            return [0.0] * 4
+        y = (list(travels) + self.tyre_deflections(travels, body, road)
+             + [v_z, pitch_rate, roll_rate] + self.wheel_velocities(v_z, pitch_rate, roll_rate, travel_rates)
+             + self.F_m + self.x_w)
+        return [-sum(k * v for k, v in zip(row, y)) for row in self.K]
 
     def modal_travels(self, travels) -> tuple[float, float, float]:
         """(h_s, theta_s, phi_s) of (C1)."""
@@ -104,30 +224,49 @@ class FullCarControl:
         return ((fl + fr + rl + rr) / 4, ((rl + rr) - (fl + fr)) / (2 * self.L),
                 ((fl - fr) / p.t_f + (rl - rr) / p.t_r) / 2)
 
-    def _unbounded(self, v_z, pitch_rate, roll_rate, travels, a_x, a_y) -> list[float]:
+    def _unbounded(self, v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates=(0.0,) * 4,
+                   body=(0.0,) * 3, road=(0.0,) * 4) -> list[float]:
         p = self.p
         h_s, th_s, ph_s = self.modal_travels(travels)
         h = self.h_f if self.T_level > 0.0 else h_s
         mh_x, mh_y = self.mh  # m (h - h_pc), m (h - h_rc)
-        F_z = -self.S_z * (self.c_sky * v_z + self.k_level * h) - self.F_Iz  # (C2)
-        M_y = -self.S_th * (self.c_sky * pitch_rate + self.k_att * th_s) - self.M_Iy + self.k_ff * mh_x * a_x  # (C3)
-        M_x = -self.S_ph * (self.c_sky * roll_rate + self.k_att * ph_s) - self.M_Ix - self.k_ff * mh_y * a_y  # (C4)
+        c, kl, ka = (0.0, 0.0, 0.0) if self.ride_model else (self.c_sky, self.k_level, self.k_att)
+        F_z = -self.S_z * (c * v_z + kl * h) - self.F_Iz  # (C2)
+        M_y = -self.S_th * (c * pitch_rate + ka * th_s) - self.M_Iy + self.k_ff * mh_x * a_x  # (C3)
+        M_x = -self.S_ph * (c * roll_rate + ka * ph_s) - self.M_Ix - self.k_ff * mh_y * a_y  # (C4)
         L, rf = self.L, self.roll_split_f
         front = F_z * p.b_r / (2 * L) - M_y / (2 * L)  # (C5)
         rear = F_z * p.a_f / (2 * L) + M_y / (2 * L)
         rx_f, rx_r = rf * M_x / p.t_f, (1.0 - rf) * M_x / p.t_r
         F0, r = self.F_nom, 1.0 / p.MR  # (C6): wheel forces to actuator forces
-        return [F0 + front * r + rx_f * r, F0 + front * r - rx_f * r, F0 + rear * r + rx_r * r,
-                F0 + rear * r - rx_r * r]
+        out = [F0 + front * r + rx_f * r, F0 + front * r - rx_f * r, F0 + rear * r + rx_r * r,
+               F0 + rear * r - rx_r * r]
+        if self.K is not None:  # (C7)
+            out = [f + d for f, d in zip(out, self.lqr_force(v_z, pitch_rate, roll_rate, travels, travel_rates,
+                                                             body, road))]
+        return out
 
-    def F_ref(self, v_z, pitch_rate, roll_rate, travels, a_x=0.0, a_y=0.0) -> list[float]:
-        """The four references (C6) [N], FL, FR, RL, RR."""
+    def F_ref(self, v_z, pitch_rate, roll_rate, travels, a_x=0.0, a_y=0.0, travel_rates=(0.0,) * 4,
+              body=(0.0,) * 3, road=(0.0,) * 4) -> list[float]:
+        """The four references (C6), or (C7) in the model mode [N], FL, FR, RL, RR (travel_rates, body =
+        (z, theta, phi) and road = z_r,i: the model mode only)."""
         lo, hi = self.F_min, self.F_max
         return [lo if F < lo else hi if F > hi else F
-                for F in self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y)]
+                for F in self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road)]
 
-    def advance(self, v_z, pitch_rate, roll_rate, travels, a_x, a_y, h: float) -> None:
-        """Advance the filter and the integrals over h [s] with the inputs held (exact for held inputs)."""
+    def advance(self, v_z, pitch_rate, roll_rate, travels, a_x, a_y, h: float, travel_rates=(0.0,) * 4,
+                body=(0.0,) * 3, road=(0.0,) * 4) -> None:
+        """Advance the filter and the integrals over h [s] with the inputs held (exact for held inputs);
+        in the model mode also F_m and x_w of (C7)."""
+        F = self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road)
+        if self.K is not None:
+            Phi, Gam = self._step_map(h)
+            lo, hi = self.F_min, self.F_max
+            u = [(lo if f < lo else hi if f > hi else f) - self.F_nom for f in F]
+            u.append(self.seat_acceleration(travels, travel_rates, body, a_x, a_y))
+            x = self.F_m + self.x_w
+            x = [sum(a * b for a, b in zip(P, x)) + sum(g * v for g, v in zip(G, u)) for P, G in zip(Phi, Gam)]
+            self.F_m, self.x_w = x[:4], x[4:]
         h_s, th_s, ph_s = self.modal_travels(travels)
         T = self.T_level
         if T > 0.0:
@@ -136,7 +275,6 @@ class FullCarControl:
             h_f = h_s + (self.h_f - h_s) * a
         else:
             area_h, h_f = h_s * h, h_s
-        F = self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y)
         if all(self.F_min <= f <= self.F_max for f in F):  # conditional integration
             bz, by, bx = self.bounds
             clip = lambda v, b: -b if v < -b else b if v > b else v

@@ -22,6 +22,13 @@ connections:
   - {from: car.travel_FR, to: ctl.travel_FR}
   - {from: car.travel_RL, to: ctl.travel_RL}
   - {from: car.travel_RR, to: ctl.travel_RR}
+  - {from: car.travel_rate_FL, to: ctl.travel_rate_FL}
+  - {from: car.travel_rate_FR, to: ctl.travel_rate_FR}
+  - {from: car.travel_rate_RL, to: ctl.travel_rate_RL}
+  - {from: car.travel_rate_RR, to: ctl.travel_rate_RR}
+  - {from: car.z, to: ctl.z}
+  - {from: car.pitch, to: ctl.pitch}
+  - {from: car.roll, to: ctl.roll}
   - {from: car.alpha_FL, to: vga_FL.alpha}
   - {from: ctl.F_ref_FL, to: vga_FL.F_ref}
   - {from: vga_FL.F_act, to: car.F_act_FL}
@@ -43,3 +50,7 @@ inputs:
   car.a_y: 0.0
   ctl.a_x: 0.0
   ctl.a_y: 0.0
+  ctl.z_r_FL: 0.0              # the road under the wheel (model mode: tyre deflection)
+  ctl.z_r_FR: 0.0              # the road under the wheel (model mode: tyre deflection)
+  ctl.z_r_RL: 0.0              # the road under the wheel (model mode: tyre deflection)
+  ctl.z_r_RR: 0.0              # the road under the wheel (model mode: tyre deflection)

@@ -31,6 +31,13 @@ connections:
   - {from: car.travel_FR, to: ctl.travel_FR}
   - {from: car.travel_RL, to: ctl.travel_RL}
   - {from: car.travel_RR, to: ctl.travel_RR}
+  - {from: car.travel_rate_FL, to: ctl.travel_rate_FL}
+  - {from: car.travel_rate_FR, to: ctl.travel_rate_FR}
+  - {from: car.travel_rate_RL, to: ctl.travel_rate_RL}
+  - {from: car.travel_rate_RR, to: ctl.travel_rate_RR}
+  - {from: car.z, to: ctl.z}
+  - {from: car.pitch, to: ctl.pitch}
+  - {from: car.roll, to: ctl.roll}
   - {from: car.alpha_FL, to: vga_FL.alpha}
   - {from: ctl.F_ref_FL, to: vga_FL.F_ref}
   - {from: vga_FL.F_act, to: car.F_act_FL}
@@ -50,6 +57,13 @@ connections:
   - {from: em_car.travel_FR, to: em_ctl.travel_FR}
   - {from: em_car.travel_RL, to: em_ctl.travel_RL}
   - {from: em_car.travel_RR, to: em_ctl.travel_RR}
+  - {from: em_car.travel_rate_FL, to: em_ctl.travel_rate_FL}
+  - {from: em_car.travel_rate_FR, to: em_ctl.travel_rate_FR}
+  - {from: em_car.travel_rate_RL, to: em_ctl.travel_rate_RL}
+  - {from: em_car.travel_rate_RR, to: em_ctl.travel_rate_RR}
+  - {from: em_car.z, to: em_ctl.z}
+  - {from: em_car.pitch, to: em_ctl.pitch}
+  - {from: em_car.roll, to: em_ctl.roll}
   - {from: em_car.travel_rate_FL, to: em_FL.travel_rate}
   - {from: em_ctl.F_ref_FL, to: em_FL.F_ref}
   - {from: em_FL.F_act, to: em_car.F_act_FL}
@@ -83,8 +97,16 @@ inputs:
   em_car.a_y: 0.0
   ctl.a_x: 0.0
   ctl.a_y: 0.0
+  ctl.z_r_FL: 0.0              # the road under the wheel (model mode: tyre deflection)
+  ctl.z_r_FR: 0.0              # the road under the wheel (model mode: tyre deflection)
+  ctl.z_r_RL: 0.0              # the road under the wheel (model mode: tyre deflection)
+  ctl.z_r_RR: 0.0              # the road under the wheel (model mode: tyre deflection)
   em_ctl.a_x: 0.0
   em_ctl.a_y: 0.0
+  em_ctl.z_r_FL: 0.0              # the road under the wheel (model mode: tyre deflection)
+  em_ctl.z_r_FR: 0.0              # the road under the wheel (model mode: tyre deflection)
+  em_ctl.z_r_RL: 0.0              # the road under the wheel (model mode: tyre deflection)
+  em_ctl.z_r_RR: 0.0              # the road under the wheel (model mode: tyre deflection)
   passive.F_act_FL: 3433.5            # m_l g, held
   passive.F_act_FR: 3433.5            # m_l g, held
   passive.F_act_RL: 3433.5            # m_l g, held

@@ -1,0 +1,386 @@
+"""Model-based ride control of the full car: the LQR design of FullCarControl's ``model`` mode,
+computed from the car's and the actuator's parameters, and the linear model that predicts what
+any linear law of the car gives on an ISO 8608 road (docs/full-vehicle.md, "Model-based ride
+control").
+
+Design model (state x, 28 values): the linear car of :mod:`vga_fmu.vehicle.full_car` ((F1)-(F10):
+q, q' of :func:`~vga_fmu.vehicle.full_car.second_order_matrices`), the four road heights z_r,i as
+white-noise velocities through a slow leak (z_r' = -eps z_r + w; eps = 2 pi n_min V at the
+design speed, the road band's lower edge), the actuators' force loops as first-order lags
+
+    F' = omega_act (F_ref - F),   omega_act = 2 pi f_act   (the actuator's force bandwidth)    (D1)
+
+and the seat acceleration (F11) through the Wk weighting of ISO 2631-1 without its 100 Hz band
+limit ((W1), (W3), (W4) of :mod:`vga_fmu.vehicle.comfort`; six states x_w, no feed-through). The
+design minimises the integral of
+
+    a_wk^2 / ms_wk + w_s sum s_i^2 / ms_s + w_t sum F_tyre,i^2 / ms_t + rho sum F_ref,i^2 / (m_l g)^2   (D2)
+
+(ms_*: the passive car's mean squares on the design road, so that the weights are ratios): an
+LQR, P from the continuous algebraic Riccati equation by the stable invariant subspace of the
+Hamiltonian, K = R^-1 B^T P. rho, the force weight, is the trade-off's main weight (comfort
+against force and so power). w_s and w_t are chosen by :func:`design` as the smallest (by
+doubling, then bisection on log scale: deterministic) for which the linear model predicts travel
+and dynamic tyre-load RMS of every corner at most beta times the passive car's at every design
+speed.
+
+Implemented law ((C7) of :mod:`vga_fmu.vehicle.suspension`): the gains on the absolute positions
+q and z_r are projected (least squares) onto what a car can measure, the travels s_i and the
+tyre deflections d_i = z_u,i - z_r,i (= -F_tyre_dyn,i / k_t); the velocities are the body's
+(inertial) v_z, theta', phi' and the wheels' z_u,i' = v_b,i - s_i'; F is the controller's own
+copy of (D1) driven by its bounded references; x_w the Wk filter of the seat accelerometer:
+
+    dF_ref = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m + K_x x_w)           (D3)
+
+What the projection leaves out (the rigid motions of body and road together, which only the
+tilted weight feels) is reported (``projection_residual``); the predictions use the projected
+law, in closed loop with the same car and lag (:func:`predict`), on the scenarios' road:
+independent left and right tracks, each rear wheel on its front track delayed by L / V, so that
+
+    ms(y) = sum over sides of int |H_y,front(f) + H_y,rear(f) e^(-j 2 pi f L / V)|^2 Gd(f / V) / V df   (D4)
+
+numpy only (host side, after the build: the FMU takes the 100 gains of (D3) as parameters, their
+start values the design for the default parameters, written by ``python -m
+vga_fmu.vehicle.ride_design --write`` into ``vehicle/data/ride_lqr_default.json`` and checked
+by a test against this module).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import ride_lqr
+from .comfort import response as wk_response
+from .full_car import CORNERS, FullCarParameters, second_order_matrices
+from .roadgen import GD_N0, N0, N_BAND
+
+#: the groups of measured signals of (D3), in the order of a gain row
+SIGNALS = (tuple(f"s_{c}" for c in CORNERS) + tuple(f"d_{c}" for c in CORNERS) + ("v_z", "pitch_rate", "roll_rate")
+           + tuple(f"w_{c}" for c in CORNERS) + tuple(f"F_{c}" for c in CORNERS)
+           + tuple(f"xw{k}" for k in range(6)))
+#: names of the 100 gains of (D3), K[i][j] = gain of corner i's reference on signal j [N/unit]
+GAIN_NAMES = tuple(f"K_{c}_{s}" for c in CORNERS for s in SIGNALS)
+#: the design speeds [km/h] (the map's)
+DESIGN_SPEEDS_KMH = (50.0, 80.0, 120.0)
+DEFAULT_FILE = Path(__file__).with_name("data") / "ride_lqr_default.json"
+
+
+def wk_state_space():
+    """(A_w, B_w, C_w) of :func:`vga_fmu.vehicle.ride_lqr.wk_state_space` as arrays."""
+    A, B, C = ride_lqr.wk_state_space()
+    return np.array(A), np.array(B), np.array(C)
+
+
+def care(A, B, Q, R):
+    """P of A^T P + P A - P B R^-1 B^T P + Q = 0 (stabilising), from the Hamiltonian's stable
+    invariant subspace (eigenvectors); returns (P, K = R^-1 B^T P)."""
+    n = A.shape[0]
+    Ri = np.linalg.inv(R)
+    H = np.block([[A, -B @ Ri @ B.T], [-Q, -A.T]])
+    ev, V = np.linalg.eig(H)
+    idx = np.argsort(ev.real)[:n]
+    if not np.all(ev.real[idx] < 0.0):
+        raise ValueError("Riccati equation: the Hamiltonian has no n-dimensional stable subspace")
+    X1, X2 = V[:n, idx], V[n:, idx]
+    P = np.real(X2 @ np.linalg.inv(X1))
+    P = 0.5 * (P + P.T)
+    return P, Ri @ B.T @ P
+
+
+class CarModel:
+    """The linear car's matrices and measurement maps (numpy) for the design and the predictions."""
+
+    def __init__(self, p: FullCarParameters | None = None):
+        self.p = p = p if p is not None else FullCarParameters()
+        M, K, C, Bq = (np.array(a, dtype=float) for a in second_order_matrices(p))
+        self.Mi = np.diag(1.0 / M)
+        self.K, self.C, self.Bq = K, C, Bq
+        E = np.zeros((4, 7))
+        for i, (x, y) in enumerate(p.corners):
+            E[i, :3] = (1.0, -x, y)
+            E[i, 3 + i] = -1.0
+        self.E = E  # s = E q
+        self.Eb = E.copy()
+        self.Eb[:, 3:] = 0.0  # body point above wheel i
+        self.seat = np.array([1.0, -p.x_seat, p.y_seat, 0.0, 0.0, 0.0, 0.0])
+        # car: x_c = [q, q'], x_c' = A x_c + B_F F + B_r z_r + B_rd z_r'
+        A = np.zeros((14, 14))
+        A[:7, 7:] = np.eye(7)
+        A[7:, :7] = -self.Mi @ K
+        A[7:, 7:] = -self.Mi @ C
+        self.A = A
+        self.B_F = np.vstack([np.zeros((7, 4)), self.Mi @ Bq[:, 0:4]])
+        self.B_r = np.vstack([np.zeros((7, 4)), self.Mi @ Bq[:, 4:8]])
+        self.B_rd = np.vstack([np.zeros((7, 4)), self.Mi @ Bq[:, 8:12]])
+
+    def measurement(self):
+        """(Y_x, Y_r, Y_rd): the measured signals y = [s, d, v_z, theta', phi', z_u'] (15) of (D3)
+        as y = Y_x x_c + Y_r z_r (+ Y_rd z_r' = 0)."""
+        Yx = np.zeros((15, 14))
+        Yr = np.zeros((15, 4))
+        Yx[0:4, :7] = self.E
+        for i in range(4):
+            Yx[4 + i, 3 + i] = 1.0
+            Yr[4 + i, i] = -1.0
+        Yx[8:11, 7:10] = np.eye(3)
+        Yx[11:15, 10:14] = np.eye(4)
+        return Yx, Yr
+
+    def seat_row(self):
+        """(a_x, a_F, a_r): a_seat = a_x x_c + a_F F + a_r z_r, (F11)."""
+        rows = slice(7, 14)
+        return (self.seat @ self.A[rows], self.seat @ self.B_F[rows], self.seat @ self.B_r[rows])
+
+
+@dataclass
+class Law:
+    """A linear law in state space: controller state x_k, x_k' = A x_k + B_y y + B_a a_seat + B_F F_ref,
+    F_ref - F_nom = C x_k + D y (y of :meth:`CarModel.measurement`)."""
+
+    A: np.ndarray
+    B_y: np.ndarray
+    B_a: np.ndarray
+    B_F: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+
+def law_of_gains(K: np.ndarray, f_act: float, extra: Law | None = None) -> Law:
+    """(D3) with the gains K [4 x 25] as a :class:`Law` (states F_m (4), x_w (6)), plus ``extra`` (the
+    slow loops: levelling and attitude integrals), whose output adds to the references."""
+    Aw, Bw, Cw = wk_state_space()
+    wa = 2.0 * math.pi * f_act
+    Ks, Kf, Kx = K[:, :15], K[:, 15:19], K[:, 19:25]
+    A = np.zeros((10, 10))
+    A[:4, :4] = -wa * np.eye(4)
+    A[4:, 4:] = Aw
+    B_y = np.zeros((10, 15))
+    B_a = np.zeros(10)
+    B_a[4:] = Bw
+    B_F = np.zeros((10, 4))
+    B_F[:4] = wa * np.eye(4)
+    C = -np.hstack([Kf, Kx])
+    D = -Ks
+    law = Law(A, B_y, B_a, B_F, C, D)
+    if extra is None:
+        return law
+    n1, n2 = 10, extra.A.shape[0]
+    Z = np.zeros
+    return Law(np.block([[A, Z((n1, n2))], [Z((n2, n1)), extra.A]]), np.vstack([B_y, extra.B_y]),
+               np.concatenate([B_a, extra.B_a]), np.vstack([B_F, extra.B_F]), np.hstack([C, extra.C]),
+               D + extra.D)
+
+
+def closed_loop(car: CarModel, law: Law | None, f_act: float):
+    """(A_cl, B_cl, out): the car with its actuators' lags (D1) under ``law`` (None: passive), road
+    heights z_r (4) in; ``out`` maps the state and z_r to the outputs a_seat, s, F_tyre, F_act - F_nom."""
+    Yx, Yr = car.measurement()
+    ax, aF, ar = car.seat_row()
+    wa = 2.0 * math.pi * f_act
+    if law is None:
+        A, B = car.A, car.B_r
+        n = 14
+        out = {"a_seat": (ax[None], ar[None]), "travel": (np.hstack([car.E, np.zeros((4, 7))]), np.zeros((4, 4))),
+               "F": (np.zeros((4, 14)), np.zeros((4, 4)))}
+    else:
+        nk = law.A.shape[0]
+        n = 14 + 4 + nk
+        A = np.zeros((n, n))
+        B = np.zeros((n, 4))
+        A[:14, :14] = car.A
+        A[:14, 14:18] = car.B_F
+        B[:14] = car.B_r
+        # F_ref = C x_k + D (Yx x_c + Yr z_r)
+        Fx = np.zeros((4, n))
+        Fx[:, :14] = law.D @ Yx
+        Fx[:, 18:] = law.C
+        Fr = law.D @ Yr
+        A[14:18] = wa * Fx
+        A[14:18, 14:18] -= wa * np.eye(4)
+        B[14:18] = wa * Fr
+        # a_seat = ax x_c + aF F + ar z_r
+        a_row = np.zeros(n)
+        a_row[:14] = ax
+        a_row[14:18] = aF
+        A[18:] += law.A @ np.eye(nk, n, 18)
+        A[18:, :14] += law.B_y @ Yx
+        A[18:] += np.outer(law.B_a, a_row)
+        A[18:] += law.B_F @ Fx
+        B[18:] = law.B_y @ Yr + np.outer(law.B_a, ar) + law.B_F @ Fr
+        out = {"a_seat": (a_row[None], ar[None]), "travel": (np.hstack([car.E, np.zeros((4, n - 7))]), np.zeros((4, 4))),
+               "F": (np.eye(4, n, 14), np.zeros((4, 4)))}
+    # dynamic tyre load k_t (z_r - z_u) (c_t = 0 in the design model's outputs; c_t z_r' adds for c_t > 0)
+    Ft = np.zeros((4, n))
+    for i in range(4):
+        Ft[i, 3 + i] = -car.p.k_t
+    out["F_tyre"] = (Ft, car.p.k_t * np.eye(4))
+    return A, B, out
+
+
+class Predictor:
+    """(D4) for a closed loop on a log grid of frequencies: responses and mean squares."""
+
+    def __init__(self, car: CarModel, law: Law | None, f_act: float, n_freq: int = 400,
+                 f_range=(0.05, 150.0)):
+        self.car = car
+        self.f = np.geomspace(f_range[0], f_range[1], n_freq)
+        self.w = 2.0 * math.pi * self.f
+        A, B, out = closed_loop(car, law, f_act)
+        self.A = A
+        n = A.shape[0]
+        X = np.linalg.solve(1j * self.w[:, None, None] * np.eye(n)[None] - A[None],
+                            np.broadcast_to(B.astype(complex), (len(self.w), n, 4)))
+        self.H = {k: Cx[None] @ X + Dr[None] for k, (Cx, Dr) in out.items()}
+        self.H["a_seat_wk"] = self.H["a_seat"] * wk_response(self.f)[:, None, None]
+
+    def stable(self) -> bool:
+        return bool(np.max(np.linalg.eigvals(self.A).real) < 0.0)
+
+    def road_psd(self, speed: float, Gd_n0: float, band=N_BAND) -> np.ndarray:
+        n = self.f / speed
+        return np.where((n >= band[0]) & (n <= band[1]), Gd_n0 * (n / N0) ** -2.0 / speed, 0.0)
+
+    def mean_squares(self, speed: float, Gd_n0: float = GD_N0["C"]) -> dict:
+        """Mean squares (D4) of every output row (a_seat, a_seat_wk: one; travel, F_tyre, F: per corner)."""
+        G = self.road_psd(speed, Gd_n0)
+        d = np.exp(-1j * self.w * self.car.p.wheelbase / speed)
+        res = {}
+        for k, H in self.H.items():
+            tot = 0.0
+            for fr, rr in ((0, 2), (1, 3)):  # left track: FL, then RL delayed; right: FR, RR
+                h = H[:, :, fr] + H[:, :, rr] * d[:, None]
+                tot = tot + np.trapezoid(np.abs(h) ** 2 * G[:, None], self.f, axis=0)
+            res[k] = tot
+        return res
+
+
+def gains_continuous(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_t: float,
+                     speed: float = 80.0 / 3.6) -> np.ndarray:
+    """The continuous-time LQR of (L1)-(L2) (numpy: Hamiltonian eigenvectors, :func:`care`) projected as
+    (L4): the fast stand-in of the weight search and the independent check of
+    :func:`vga_fmu.vehicle.ride_lqr.lqr` (the discrete design the controller computes)."""
+    A, B, Q, R = (np.array(m, dtype=float) for m in ride_lqr.design_matrices(p, f_act, rho, w_s, w_t, speed))
+    _, K = care(A, B, Q, R)
+    K = K * p.m_l * p.g
+    car = CarModel(p)
+    Kpos = np.hstack([K[:, :7], K[:, 14:18]])
+    Tm = np.zeros((8, 11))
+    Tm[0:4, :7] = car.E
+    for i in range(4):
+        Tm[4 + i, 3 + i] = 1.0
+        Tm[4 + i, 7 + i] = -1.0
+    return np.hstack([Kpos @ np.linalg.pinv(Tm), K[:, 7:14], K[:, 18:22], K[:, 22:28]])
+
+
+@dataclass
+class Design:
+    """The outcome of :func:`design`: the weights, the gains of (L4) and what the linear model predicts."""
+
+    f_act: float
+    rho: float
+    speed_kmh: float
+    beta: float
+    w_s: float
+    w_t: float
+    K: np.ndarray
+    projection_residual: float
+    predicted: dict = field(default_factory=dict)
+
+
+def predict(p: FullCarParameters, K, f_act: float, speeds_kmh=DESIGN_SPEEDS_KMH, extra: Law | None = None) -> dict:
+    """Per speed: RMS ratios to the passive car of the seat Wk, the worst corner's travel and tyre load,
+    the worst corner's force RMS [N] and the passive seat Wk RMS [m/s2] on class C (linear model,
+    (D4)); ``stable``: the closed loop's eigenvalues. K None: only ``extra`` (e.g. the skyhook law)."""
+    car = CarModel(p)
+    base = Predictor(car, None, f_act)
+    law = law_of_gains(np.asarray(K, dtype=float), f_act, extra) if K is not None else extra
+    act = Predictor(car, law, f_act)
+    out = {"stable": act.stable()}
+    for v in speeds_kmh:
+        a, b = base.mean_squares(v / 3.6), act.mean_squares(v / 3.6)
+        out[v] = {"seat_wk": float(np.sqrt(b["a_seat_wk"][0] / a["a_seat_wk"][0])),
+                  "travel": float(np.max(np.sqrt(b["travel"] / a["travel"]))),
+                  "tyre": float(np.max(np.sqrt(b["F_tyre"] / a["F_tyre"]))),
+                  "force_rms_C": float(np.max(np.sqrt(b["F"]))),
+                  "seat_wk_passive_C": float(np.sqrt(a["a_seat_wk"][0]))}
+    return out
+
+
+#: the ratios w_s / w_t that :func:`design` tries
+WEIGHT_RATIOS = (0.03, 0.1, 0.3)
+
+
+def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float = 0.01, speed_kmh: float = 80.0,
+           beta: float = 0.95, final: bool = True) -> Design:
+    """The weights w_s, w_t of (L2) for the car p, actuators of force bandwidth f_act [Hz], the force
+    weight rho and the design speed [km/h]: for each ratio w_s / w_t of :data:`WEIGHT_RATIOS`, the
+    smallest w_t (doubling from 0.1, then 10 bisections on log w_t) for which the linear model
+    predicts travel and dynamic tyre-load RMS of every corner at most beta times the passive
+    car's at the design speed; of those, the one with the least seat Wk RMS. Deterministic.
+    ``final``: the gains of the discrete design the controller computes
+    (:func:`vga_fmu.vehicle.ride_lqr.lqr`), else the continuous stand-in.
+    """
+    p = p if p is not None else FullCarParameters()
+    V = speed_kmh / 3.6
+
+    def trial(w_s, w_t):
+        K = gains_continuous(p, f_act, rho, w_s, w_t, V)
+        pr = predict(p, K, f_act, (speed_kmh,))
+        r = pr[speed_kmh]
+        return pr["stable"] and r["travel"] <= beta and r["tyre"] <= beta, r["seat_wk"]
+
+    best = None
+    for g in WEIGHT_RATIOS:
+        lo, hi = None, 0.1
+        while True:
+            ok, wk = trial(g * hi, hi)
+            if ok:
+                break
+            lo, hi = hi, 2.0 * hi
+            if hi > 1e4:
+                break
+        if not ok:
+            continue
+        if lo is not None:
+            for _ in range(10):
+                mid = math.sqrt(lo * hi)
+                ok_m, wk_m = trial(g * mid, mid)
+                if ok_m:
+                    hi, wk = mid, wk_m
+                else:
+                    lo = mid
+        if best is None or wk < best[0]:
+            best = (wk, g * hi, hi)
+    if best is None:
+        raise ValueError(f"no weights keep travel and tyre load within {beta} of the passive car's")
+    _, w_s, w_t = best
+    if final:
+        K, resid = ride_lqr.lqr(p, f_act, rho, w_s, w_t, V)
+        K = np.array(K)
+    else:
+        K, resid = gains_continuous(p, f_act, rho, w_s, w_t, V), float("nan")
+    return Design(f_act, rho, speed_kmh, beta, w_s, w_t, K, resid, predict(p, K, f_act))
+
+
+def _main(argv=None) -> int:
+    import argparse
+    import json
+
+    ap = argparse.ArgumentParser(description="The model-based ride design (weights and predictions) for the "
+                                             "default car")
+    ap.add_argument("--f-act", type=float, default=200.0, help="actuator force bandwidth [Hz]")
+    ap.add_argument("--rho", type=float, default=0.01, help="force weight")
+    ap.add_argument("--speed-kmh", type=float, default=80.0)
+    a = ap.parse_args(argv)
+    d = design(f_act=a.f_act, rho=a.rho, speed_kmh=a.speed_kmh)
+    print(json.dumps({"w_s": d.w_s, "w_t": d.w_t, "projection_residual": d.projection_residual,
+                      "predicted": {str(k): v for k, v in d.predicted.items()}}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())

@@ -1,0 +1,255 @@
+"""The LQR ride law of the full car, designed from the car's and the actuator's parameters
+(FullCarControl's model mode; docs/full-vehicle.md, "Model-based ride control"). Standard
+library only: the FullCarController FMU computes it at initialisation.
+
+Design model (28 states x = [q (7), q' (7), z_r (4), F (4), x_w (6)]): the linear car of
+:mod:`vga_fmu.vehicle.full_car` ((F1)-(F10), :func:`~vga_fmu.vehicle.full_car.state_matrices`);
+the four road heights as white-noise velocities through a slow leak, z_r' = -eps z_r + w with
+eps = 2 pi n_min V_d (the ISO 8608 band's lower edge at the design speed V_d); the actuators'
+force loops as first-order lags of the force bandwidth f_act,
+
+    F' = omega_act (F_ref - F),  omega_act = 2 pi f_act                                      (L1)
+
+and the seat acceleration a_seat (F11) through Wk of ISO 2631-1 without its 100 Hz band limit
+(sections (W1), (W3), (W4) of :mod:`vga_fmu.vehicle.comfort` in controllable canonical form,
+states in m and m/s; no feed-through), output a_wk. Cost, with the scales a_0 = 1 m/s2, s_0 =
+0.01 m, the static corner load F_0 = m_l g:
+
+    J = int a_wk^2 / a_0^2 + w_s sum s_i^2 / s_0^2 + w_t sum F_tyre,i^2 / F_0^2
+            + rho sum (F_ref,i - F_nom)^2 / F_0^2 dt                                           (L2)
+
+rho, the force weight, is the trade-off's main weight; w_s, w_t the travel and tyre-load weights
+(:func:`vga_fmu.vehicle.ride_design.design` chooses them so that the linear model keeps travel and
+tyre load within the passive car's). The LQR is solved in discrete time at dt_design (the cost
+integrated over each step, first order), by the structure-preserving doubling algorithm for the
+discrete algebraic Riccati equation (Chu, Fan, Lin, Wang, "Structure-preserving algorithms for
+periodic discrete-time algebraic Riccati equations", 2004; for a DARE:
+
+    A_{k+1} = A_k (I + G_k H_k)^-1 A_k,  G_{k+1} = G_k + A_k (I + G_k H_k)^-1 G_k A_k^T,
+    H_{k+1} = H_k + A_k^T H_k (I + G_k H_k)^-1 A_k,   A_0 = Phi, G_0 = Gam R^-1 Gam^T, H_0 = Q  (L3)
+
+H_k -> P), K = (R + Gam^T P Gam)^-1 Gam^T P Phi, with Phi = e^(A dt) and Gam its input integral
+(scaling and squaring of a Taylor series).
+
+The implemented law (C7) feeds back what a car measures: the gains on the absolute positions
+[q, z_r] are projected (least squares, K_pos Tm^T (Tm Tm^T)^-1) onto the travels s_i and the
+tyre deflections d_i = z_u,i - z_r,i (d_i = -F_tyre_dyn,i / k_t); the velocities are the body's
+v_z, theta', phi' (inertial) and the wheels' z_u,i' = v_b,i - s_i'; F is the controller's own
+copy of (L1) driven by its bounded references, x_w the Wk filter of the seat accelerometer:
+
+    F_ref,i - F_nom = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m + K_x x_w)_i  (L4)
+
+What the projection drops (rigid motions of body and road together, which only the tilted
+weight feels) is returned as the relative residual.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .comfort import analog_sections
+from .full_car import FullCarParameters, state_matrices
+from .roadgen import N_BAND
+
+#: the signals of a gain row of (L4)
+N_SIG = 25
+
+
+def _zeros(n, m):
+    return [[0.0] * m for _ in range(n)]
+
+
+def _eye(n, s=1.0):
+    return [[s if i == j else 0.0 for j in range(n)] for i in range(n)]
+
+
+def _mul(A, B):
+    Bt = list(zip(*B))
+    return [[sum(a * b for a, b in zip(row, col)) for col in Bt] for row in A]
+
+
+def _add(A, B, s=1.0):
+    return [[a + s * b for a, b in zip(ra, rb)] for ra, rb in zip(A, B)]
+
+
+def _T(A):
+    return [list(r) for r in zip(*A)]
+
+
+def _scale(A, s):
+    return [[s * a for a in r] for r in A]
+
+
+def _solve(M, R):
+    """X with M X = R (Gauss-Jordan, partial pivoting)."""
+    n = len(M)
+    a = [list(M[i]) + list(R[i]) for i in range(n)]
+    for c in range(n):
+        piv = max(range(c, n), key=lambda r: abs(a[r][c]))
+        if a[piv][c] == 0.0:
+            raise ZeroDivisionError("singular matrix in the ride design")
+        a[c], a[piv] = a[piv], a[c]
+        inv = 1.0 / a[c][c]
+        rc = [v * inv for v in a[c]]
+        a[c] = rc
+        for r in range(n):
+            if r != c:
+                f = a[r][c]
+                if f:
+                    a[r] = [x - f * y for x, y in zip(a[r], rc)]
+    return [row[n:] for row in a]
+
+
+def _norm1(A):
+    return max(sum(abs(A[i][j]) for i in range(len(A))) for j in range(len(A[0])))
+
+
+def expm_with_input(A, B, h):
+    """(Phi, Gam) = (e^(A h), int_0^h e^(A s) ds B): scaling and squaring of the Taylor series of the
+    augmented matrix [[A, B], [0, 0]] (exact to rounding for the orders used)."""
+    n, m = len(A), len(B[0])
+    M = _zeros(n + m, n + m)
+    for i in range(n):
+        M[i][:n] = [h * v for v in A[i]]
+        M[i][n:] = [h * v for v in B[i]]
+    nrm = _norm1(M)
+    s = max(0, int(math.ceil(math.log2(nrm / 0.25))) if nrm > 0.25 else 0)
+    Ms = _scale(M, 2.0 ** -s)
+    E = _eye(n + m)
+    term = _eye(n + m)
+    for k in range(1, 14):
+        term = _scale(_mul(term, Ms), 1.0 / k)
+        E = _add(E, term)
+    for _ in range(s):
+        E = _mul(E, E)
+    return [r[:n] for r in E[:n]], [r[n:] for r in E[:n]]
+
+
+def wk_state_space():
+    """(A_w, B_w, C_w) of Wk without its 100 Hz low pass: the cascade of (W1), (W3), (W4), each
+    (b2 p^2 + b1 p + b0) / (p^2 + a1 p + a0) in controllable canonical form (x1'' + a1 x1' + a0 x1 = u,
+    y = (b0 - b2 a0) x1 + (b1 - b2 a1) x1' + b2 u); the whole has no feed-through."""
+    secs = [s for k, s in enumerate(analog_sections("Wk")) if k != 1]
+    A, B, C, D = [], [], [], 1.0
+    for (b2, b1, b0), (a2, a1, a0), _ in secs:
+        b2, b1, b0, a1, a0 = b2 / a2, b1 / a2, b0 / a2, a1 / a2, a0 / a2
+        n = len(A)
+        A = [row + [0.0, 0.0] for row in A]
+        # the new section's input is the cascade's output so far: C x + D u
+        A.append([0.0] * n + [0.0, 1.0])
+        A.append([c for c in C] + [-a0, -a1])
+        B = B + [0.0, D]
+        C = [b2 * c for c in C] + [b0 - b2 * a0, b1 - b2 * a1]
+        D = b2 * D
+    if abs(D) > 1e-12:
+        raise AssertionError("Wk without its low pass has a feed-through")
+    return A, B, C
+
+
+def design_matrices(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_t: float,
+                    speed: float = 80.0 / 3.6):
+    """(A, B, Q, R) of (L1)-(L2): x' = A x + B u, u = (F_ref - F_nom) / F_0 (4)."""
+    Ac, Bc = state_matrices(p)  # 14 x 14, 14 x 14 (u = [dF x4, z_r x4, z_r' x4, a_x, a_y])
+    N = 28
+    F0 = p.m_l * p.g
+    A = _zeros(N, N)
+    B = _zeros(N, 4)
+    for r in range(14):
+        A[r][:14] = list(Ac[r])
+        for i in range(4):
+            A[r][14 + i] = Bc[r][4 + i]  # z_r
+            A[r][18 + i] = Bc[r][i]  # F (the actuator force deviation)
+    eps = 2.0 * math.pi * N_BAND[0] * speed
+    wa = 2.0 * math.pi * f_act
+    for i in range(4):
+        A[14 + i][14 + i] = -eps
+        A[18 + i][18 + i] = -wa
+        B[18 + i][i] = wa * F0
+    seat = [1.0, -p.x_seat, p.y_seat, 0.0, 0.0, 0.0, 0.0]
+    a_row = [sum(seat[k] * A[7 + k][c] for k in range(7)) for c in range(N)]  # a_seat = a_row x
+    Aw, Bw, Cw = wk_state_space()
+    for r in range(6):
+        A[22 + r] = [v + Bw[r] * a for v, a in zip(A[22 + r], a_row)]
+        for c in range(6):
+            A[22 + r][22 + c] += Aw[r][c]
+    Q = _zeros(N, N)
+
+    def add_outer(row, wgt):
+        for i, a in enumerate(row):
+            if a:
+                for j, b in enumerate(row):
+                    if b:
+                        Q[i][j] += wgt * a * b
+
+    add_outer([0.0] * 22 + list(Cw), 1.0)  # a_0 = 1 m/s2
+    for i, (x, y) in enumerate(p.corners):
+        s = [0.0] * N
+        s[:3] = [1.0, -x, y]
+        s[3 + i] = -1.0
+        add_outer(s, w_s / 0.01 ** 2)
+        t = [0.0] * N
+        t[3 + i], t[14 + i] = -p.k_t, p.k_t
+        add_outer(t, w_t / F0 ** 2)
+    R = _eye(4, rho)
+    return A, B, Q, R
+
+
+def dare_sda(Phi, Gam, Q, R, tol: float = 1e-11, max_iter: int = 60):
+    """P of the DARE P = Phi^T P Phi - Phi^T P Gam (R + Gam^T P Gam)^-1 Gam^T P Phi + Q by (L3)."""
+    n = len(Phi)
+    Ak = [list(r) for r in Phi]
+    Gk = _mul(_mul(Gam, _solve(R, _T(Gam))), _eye(n)) if False else _mul(Gam, _solve(R, _T(Gam)))
+    Hk = [list(r) for r in Q]
+    I = _eye(n)
+    for _ in range(max_iter):
+        W = _add(I, _mul(Gk, Hk))
+        WiA = _solve(W, Ak)  # (I + G H)^-1 A
+        WiG = _solve(W, Gk)  # (I + G H)^-1 G
+        At = _T(Ak)
+        A1 = _mul(Ak, WiA)
+        G1 = _add(Gk, _mul(_mul(Ak, WiG), At))
+        H1 = _add(Hk, _mul(_mul(At, Hk), WiA))
+        dH = _norm1(_add(H1, Hk, -1.0))
+        Ak, Gk, Hk = A1, G1, H1
+        if dH <= tol * _norm1(Hk):
+            break
+    else:
+        raise ArithmeticError("the ride design's Riccati iteration did not converge")
+    return [[0.5 * (Hk[i][j] + Hk[j][i]) for j in range(n)] for i in range(n)]
+
+
+def lqr(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float = 0.01, w_s: float = 0.3,
+        w_t: float = 0.3, speed: float = 80.0 / 3.6, dt_design: float = 2e-4):
+    """The gains of (L4), rows FL, FR, RL, RR, columns s (4), d (4), v_z, theta', phi', z_u' (4),
+    F_m (4), x_w (6) [N per unit], and the projection's relative residual."""
+    p = p if p is not None else FullCarParameters()
+    for name, v in (("f_act", f_act), ("rho", rho), ("dt_design", dt_design)):
+        if not (math.isfinite(v) and v > 0.0):
+            raise ValueError(f"ride design: {name} = {v!r} must be positive and finite")
+    for name, v in (("w_s", w_s), ("w_t", w_t)):
+        if not (math.isfinite(v) and v >= 0.0):
+            raise ValueError(f"ride design: {name} = {v!r} must be finite and >= 0")
+    A, B, Q, R = design_matrices(p, f_act, rho, w_s, w_t, speed)
+    Phi, Gam = expm_with_input(A, B, dt_design)
+    Qd, Rd = _scale(Q, dt_design), _scale(R, dt_design)
+    P = dare_sda(Phi, Gam, Qd, Rd)
+    GtP = _mul(_T(Gam), P)
+    K = _solve(_add(Rd, _mul(GtP, Gam)), _mul(GtP, Phi))  # u = -K x, u in units of F_0
+    F0 = p.m_l * p.g
+    K = _scale(K, F0)
+    # project [q (7), z_r (4)] onto [s (4), d (4)]
+    Tm = _zeros(8, 11)
+    for i, (x, y) in enumerate(p.corners):
+        Tm[i][:3] = [1.0, -x, y]
+        Tm[i][3 + i] = -1.0
+        Tm[4 + i][3 + i] = 1.0
+        Tm[4 + i][7 + i] = -1.0
+    Kpos = [row[:7] + row[14:18] for row in K]
+    # Krel = Kpos Tm^T (Tm Tm^T)^-1
+    TTt = _mul(Tm, _T(Tm))
+    Krel = _T(_solve(TTt, _T(_mul(Kpos, _T(Tm)))))
+    back = _mul(Krel, Tm)
+    num = sum((a - b) ** 2 for ra, rb in zip(Kpos, back) for a, b in zip(ra, rb))
+    den = sum(a * a for r in Kpos for a in r)
+    gains = [Krel[i] + K[i][7:14] + K[i][18:22] + K[i][22:28] for i in range(4)]
+    return gains, math.sqrt(num / den) if den > 0 else 0.0
