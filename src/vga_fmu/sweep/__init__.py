@@ -27,7 +27,7 @@ from .cli import add_parser, main
 from .engine import Progress, SweepResult, read_table, run, table
 from .executors import WATCHDOG_PERIOD, _DaskRunner, _LocalRunner, default_workers, end_with_parent  # noqa: F401
 from .plot import plot
-from .points import ROAD_KEYS, kinematics_point, road_point, road_scenario, scenario_point
+from .points import ROAD_KEYS, kinematics_point, ride_point, road_point, road_scenario, scenario_point
 from .spec import DEFAULT_POINT, OWN_POINTS, Sweep, SweepError, from_dict, load, resolve_point
 
 __all__ = [
@@ -36,5 +36,5 @@ __all__ = [
     "OutputError", "Progress", "Sweep", "SweepError", "SweepResult",
     "add_parser", "check_out_dir", "code_digest", "default_workers", "end_with_parent", "from_dict",
     "kinematics_point", "load", "main", "plot", "point_key", "read_table", "resolve_point", "run",
-    "scenario_digest", "scenario_point", "table", "ROAD_KEYS", "road_point", "road_scenario",
+    "scenario_digest", "scenario_point", "table", "ROAD_KEYS", "road_point", "ride_point", "road_scenario",
 ]

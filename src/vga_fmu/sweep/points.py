@@ -114,3 +114,49 @@ def _road_check(values: dict, scenario: str | None) -> None:
 
 
 road_point.check = _road_check
+
+
+def ride_point(values: dict, scenario: str | None) -> dict:
+    """Point function of ride maps with the model-based controller: :func:`road_point`, and for each
+    FullCarController of the scenario in its model mode (``ride_model`` true) the travel and tyre-load
+    weights designed for the point's speed (:func:`vga_fmu.vehicle.ride_design.design_weights`: a
+    speed-scheduled design, from the controller's ``f_act_ride`` and ``rho_ride`` as the scenario or
+    the point sets them)."""
+    from ..cosim import run_scenario
+
+    doc, overrides = road_scenario(values, scenario)
+    overrides.update(_ride_overrides(doc, values, overrides))
+    return _numbers(run_scenario(doc, overrides=overrides, base_dir=Path(scenario).resolve().parent).metrics)
+
+
+def _ride_overrides(doc: dict, values: dict, overrides: dict) -> dict:
+    from ..parameters import default
+    from ..vehicle.ride_design import design_weights
+
+    speed = values.get("road.speed_kmh")
+    if speed is None:
+        speeds = [s["iso8608"].get("speed_kmh") for s in (doc.get("inputs") or {}).values()
+                  if isinstance(s, dict) and isinstance(s.get("iso8608"), dict)]
+        speed = speeds[0] if speeds else 3.6 * default("speed_ride")
+    out = {}
+    for name, comp in (doc.get("components") or {}).items():
+        params = dict((comp or {}).get("parameters") or {}) if isinstance(comp, dict) else {}
+
+        def get(k, params=params, name=name):
+            return overrides.get(f"{name}.{k}", params.get(k, None))
+
+        model = get("ride_model")
+        if not (model is True or str(model).lower() == "true"):
+            continue
+        f_act = float(get("f_act_ride") if get("f_act_ride") is not None else default("f_act_ride"))
+        rho = float(get("rho_ride") if get("rho_ride") is not None else default("rho_ride"))
+        w_s, w_t = design_weights(f_act, rho, float(speed))
+        out.update({f"{name}.w_s_ride": w_s, f"{name}.w_t_ride": w_t, f"{name}.speed_ride": float(speed) / 3.6})
+    return out
+
+
+def _ride_check(values: dict, scenario: str | None) -> None:
+    _road_check(values, scenario)
+
+
+ride_point.check = _ride_check

@@ -18,7 +18,7 @@ _TOP_KEYS = {"name", "scenario", "point", "fixed", "grid", "points", "metrics", 
 _PLOT_KEYS = {"x", "y", "group", "logx", "logy", "title"}
 #: the package's own point functions: the only ones a sweep file may name without --allow-import
 OWN_POINTS = ("vga_fmu.sweep:scenario_point", "vga_fmu.sweep:kinematics_point",
-              "vga_fmu.analysis.power:power_point", "vga_fmu.sweep:road_point")
+              "vga_fmu.analysis.power:power_point", "vga_fmu.sweep:road_point", "vga_fmu.sweep:ride_point")
 
 
 class SweepError(ValueError):

@@ -80,3 +80,56 @@ def first_order_bandwidth(points: list[dict], f_max: float = 20.0) -> float:
     grid = np.geomspace(0.5, 500.0, 2000)
     err = [sum(abs(G - 1.0 / (1.0 + 1j * f / f1)) ** 2 for f, G in pts) for f1 in grid]
     return float(grid[int(np.argmin(err))])
+
+
+#: the force amplitudes of the documented Bode plot [N]
+AMPLITUDES = (200.0, 500.0, 1000.0)
+
+
+def write_bode(fmu_path, out_dir, freqs=(1.0, 2.0, 3.0, 5.0, 7.0, 10.0, 15.0, 20.0), amplitudes=AMPLITUDES) -> Path:
+    """Measure (B1) at each amplitude and write ``vga_force_bode.csv`` and ``.png`` into out_dir."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for A in amplitudes:
+        for pnt in measure(fmu_path, freqs, amplitude=A):
+            rows.append({"amplitude_N": A, **pnt})
+    with open(out_dir / "vga_force_bode.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["amplitude_N", "f", "gain", "phase_deg"])
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for A in amplitudes:
+        pts = [r for r in rows if r["amplitude_N"] == A]
+        f1 = first_order_bandwidth(pts)
+        ax1.semilogx([r["f"] for r in pts], [20 * math.log10(r["gain"]) for r in pts], "o-",
+                     label=f"{A:.0f} N amplitude (first-order fit {f1:.1f} Hz)")
+        ax2.semilogx([r["f"] for r in pts], [r["phase_deg"] for r in pts], "o-")
+    ax1.axhline(-3.0, color="0.6", lw=0.8, ls="--")
+    ax1.set_ylabel("|F_act / F_ref| [dB]")
+    ax1.legend(fontsize=8)
+    ax1.grid(True, which="both", alpha=0.3)
+    ax2.set_ylabel("phase [deg]")
+    ax2.set_xlabel("frequency [Hz]")
+    ax2.grid(True, which="both", alpha=0.3)
+    fig.suptitle("VgaActuator FMU: force loop F_act / F_ref (alpha = 0, around m_l g)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "vga_force_bode.png", dpi=110)
+    plt.close(fig)
+    return out_dir / "vga_force_bode.csv"
+
+
+if __name__ == "__main__":
+    import sys
+
+    if len(sys.argv) != 3:
+        raise SystemExit("usage: python -m vga_fmu.vehicle.force_bandwidth FMU OUT_DIR")
+    print(write_bode(sys.argv[1], sys.argv[2]))

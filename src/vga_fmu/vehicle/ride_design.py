@@ -366,6 +366,135 @@ def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float 
     return Design(f_act, rho, speed_kmh, beta, w_s, w_t, K, resid, predict(p, K, f_act))
 
 
+_WEIGHTS: dict = {}
+
+
+def design_weights(f_act: float, rho: float, speed_kmh: float, beta: float = 0.95) -> tuple[float, float]:
+    """(w_s, w_t) of :func:`design` for the default car, rounded to 4 significant digits (what the
+    scenarios and the sweeps' point function set); cached per process."""
+    key = (float(f_act), float(rho), float(speed_kmh), float(beta))
+    if key not in _WEIGHTS:
+        d = design(f_act=f_act, rho=rho, speed_kmh=speed_kmh, beta=beta, final=False)
+        _WEIGHTS[key] = (float(f"{d.w_s:.4g}"), float(f"{d.w_t:.4g}"))
+    return _WEIGHTS[key]
+
+
+def skyhook_law(ctl) -> Law:
+    """The linear part of the law (C1)-(C6) of a :class:`vga_fmu.vehicle.suspension.FullCarControl`
+    (its bounds aside) as a :class:`Law` with the states [h_f, F_Iz, M_Iy, M_Ix]: the output matrices by
+    evaluating the law on unit inputs and states, the integrals' and the filter's dynamics from (C2)-(C4)."""
+    from .suspension import FullCarControl
+
+    if not isinstance(ctl, FullCarControl) or ctl.ride_model:
+        raise ValueError("skyhook_law takes a FullCarControl in its skyhook mode")
+    F0 = ctl.F_nom
+    zero = (0.0,) * 4
+
+    def out(v=(0.0, 0.0, 0.0), s=zero, state=(0.0, 0.0, 0.0, 0.0)):
+        saved = ctl.get_state()
+        ctl.set_state(list(state) + saved[4:])
+        try:
+            return np.array(ctl._unbounded(*v, s, 0.0, 0.0)) - F0
+        finally:
+            ctl.set_state(saved)
+
+    D = np.zeros((4, 15))
+    for j in range(4):
+        e = [0.0] * 4
+        e[j] = 1.0
+        D[:, j] = out(s=tuple(e))
+    for j in range(3):
+        e = [0.0] * 3
+        e[j] = 1.0
+        D[:, 8 + j] = out(v=tuple(e))
+    C = np.zeros((4, 4))
+    for j in range(4):
+        e = [0.0] * 4
+        e[j] = 1.0
+        C[:, j] = out(state=tuple(e))
+    A = np.zeros((4, 4))
+    B_y = np.zeros((4, 15))
+    p = ctl.p
+    dth = np.array([-1.0, -1.0, 1.0, 1.0]) / (2 * ctl.L)  # (C1)
+    dph = np.array([1.0 / p.t_f, -1.0 / p.t_f, 1.0 / p.t_r, -1.0 / p.t_r]) / 2
+    if ctl.T_level > 0.0:
+        A[0, 0] = -1.0 / ctl.T_level
+        B_y[0, :4] = 0.25 / ctl.T_level
+        A[1, 0] = ctl.S_z * ctl.ki_level
+    else:  # h_f = h_s
+        B_y[1, :4] = ctl.S_z * ctl.ki_level * 0.25
+    B_y[2, :4] = ctl.S_th * ctl.ki_att * dth
+    B_y[3, :4] = ctl.S_ph * ctl.ki_att * dph
+    return Law(A, B_y, np.zeros(4), np.zeros((4, 4)), C, D)
+
+
+def seat_response(p: FullCarParameters, laws: dict, speed_kmh: float = 80.0, n_freq: int = 400) -> dict:
+    """The road -> seat transmissibility, Wk-weighted, of each law (name -> (Law or None, f_act)):
+    sqrt(sum over the two tracks of |H_front + H_rear e^(-j 2 pi f L / V)|^2) [(m/s2)/m] on a log grid
+    from 0.3 to 50 Hz (the mean square of (D4) is its square integrated against the track's PSD)."""
+    car = CarModel(p)
+    res = {}
+    f = None
+    for name, (law, f_act) in laws.items():
+        pr = Predictor(car, law, f_act, n_freq=n_freq, f_range=(0.3, 50.0))
+        d = np.exp(-1j * pr.w * p.wheelbase / (speed_kmh / 3.6))
+        H = pr.H["a_seat_wk"][:, 0, :]
+        res[name] = np.sqrt(sum(np.abs(H[:, fr] + H[:, rr] * d) ** 2 for fr, rr in ((0, 2), (1, 3))))
+        f = pr.f
+    res["f"] = f
+    return res
+
+
+def write_response_figure(out_dir, vga: tuple = (5.0, 10.0), speed_kmh: float = 80.0) -> Path:
+    """``ride_response.csv`` and ``.png`` in out_dir: the Wk-weighted road -> seat transmissibility of
+    :func:`seat_response` at speed_kmh for the passive car, the skyhook law with the former attitude
+    stiffness (k_att = 20 kN/m) and with the default (k_att = 0), and the model-based law of the EM car
+    (defaults) and of the VGA car (vga = (f_act_ride, rho_ride), weights of :func:`design_weights`)."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..parameters import default
+    from .suspension import FullCarControl
+
+    p = FullCarParameters()
+    V = speed_kmh / 3.6
+    em = design_weights(default("f_act_ride"), default("rho_ride"), speed_kmh)
+    vw = design_weights(vga[0], vga[1], speed_kmh)
+    K_em, _ = ride_lqr.lqr(p, default("f_act_ride"), default("rho_ride"), em[0], em[1], V)
+    K_vga, _ = ride_lqr.lqr(p, vga[0], vga[1], vw[0], vw[1], V)
+    f_em, f_vga = default("f_act_ride"), vga[0]
+    laws = {"passive": (None, f_em),
+            "skyhook, k_att 20 kN/m (former)": (skyhook_law(FullCarControl(p, k_att=20e3)), f_em),
+            "skyhook, k_att 0": (skyhook_law(FullCarControl(p)), f_em),
+            f"LQR, EM ({f_em:.0f} Hz)": (law_of_gains(np.array(K_em), f_em), f_em),
+            f"LQR, VGA ({f_vga:.0f} Hz, rho {vga[1]:g})": (law_of_gains(np.array(K_vga), f_vga), f_vga)}
+    r = seat_response(p, laws, speed_kmh)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    names = [k for k in laws]
+    with open(out_dir / "ride_response.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["f_Hz"] + names)
+        for k, f in enumerate(r["f"]):
+            w.writerow([f"{f:.5g}"] + [f"{r[n][k]:.5g}" for n in names])
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for n in names:
+        ax.loglog(r["f"], r[n], label=n, lw=2.0 if n == "passive" else 1.4)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("Wk-weighted seat acceleration per road height [(m/s2)/m]")
+    ax.set_title(f"Road -> seat (Wk), both tracks, rear wheels delayed, {speed_kmh:.0f} km/h (linear model)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_dir / "ride_response.png", dpi=110)
+    plt.close(fig)
+    return out_dir / "ride_response.csv"
+
+
 def _main(argv=None) -> int:
     import argparse
     import json

@@ -219,7 +219,7 @@ def dare_sda(Phi, Gam, Q, R, tol: float = 1e-11, max_iter: int = 60):
 
 
 def lqr(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float = 0.01, w_s: float = 0.3,
-        w_t: float = 0.3, speed: float = 80.0 / 3.6, dt_design: float = 2e-4):
+        w_t: float = 0.3, speed: float = 80.0 / 3.6, dt_design: float = 1e-3):
     """The gains of (L4), rows FL, FR, RL, RR, columns s (4), d (4), v_z, theta', phi', z_u' (4),
     F_m (4), x_w (6) [N per unit], and the projection's relative residual."""
     p = p if p is not None else FullCarParameters()

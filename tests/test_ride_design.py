@@ -1,0 +1,178 @@
+"""The model-based ride law of FullCarController: its LQR design (vga_fmu.vehicle.ride_lqr), the
+linear model that predicts it (vga_fmu.vehicle.ride_design) and the never-worse-than-passive
+property of both laws on shortened runs (docs/full-vehicle.md, "Model-based ride control")."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vga_fmu.coupling import Coupled
+from vga_fmu.vehicle import ride_design as rd
+from vga_fmu.vehicle import ride_lqr
+from vga_fmu.vehicle.comfort import response, weighted_rms
+from vga_fmu.vehicle.full_car import CORNERS, FullCar, FullCarParameters
+from vga_fmu.vehicle.roadgen import GD_N0, Iso8608Harmonics
+from vga_fmu.vehicle.suspension import FullCarControl
+
+pytestmark = pytest.mark.unit
+P = FullCarParameters()
+
+
+def _road_table(V, h, n, length):
+    """z_r of FL, FR, RL, RR at t_k = k h, k = 0..n: seeded class C tracks (left seed 1, right 2), each rear
+    wheel on its front track delayed by L / V (flat before), as the scenarios' roads; numpy sums of (G1)."""
+    t = np.arange(n + 1) * h
+    delay = P.wheelbase / V
+    out = []
+    for seed in (1, 2):
+        tr = Iso8608Harmonics(GD_N0["C"], length, seed)
+        a, om, ph = (np.array(c) for c in zip(*tr.terms))
+
+        def z(x):
+            return np.array([np.sum(a * np.cos(om * xx + ph)) for xx in x])
+
+        out.append((z(V * t), np.where(t > delay, z(V * np.maximum(t - delay, 0.0)), 0.0)))
+    (fl, rl), (fr, rr) = out
+    return np.stack([fl, fr, rl, rr], axis=1)
+
+
+def test_wk_state_space_is_the_standards_weighting():
+    """The design's Wk (without the 100 Hz band limit) against the analogue Wk of comfort.response."""
+    A, B, C = (np.array(m) for m in ride_lqr.wk_state_space())
+    f = np.array([0.5, 1.0, 2.0, 4.0, 6.3, 10.0, 20.0])
+    H = np.array([C @ np.linalg.solve(2j * math.pi * x * np.eye(6) - A, B) for x in f])
+    assert np.abs(H) == pytest.approx(np.abs(response(f)), rel=2.5e-3)  # the 100 Hz low pass: 0.2 % at 20 Hz
+
+
+def test_lqr_solves_its_riccati_equation_and_stabilises():
+    """The pure-Python design (doubling algorithm) satisfies the DARE; its closed loop is stable; the same
+    parameters give the same gains; the continuous-time LQR (numpy, Hamiltonian eigenvectors) agrees in
+    what it predicts."""
+    h = 1e-3
+    A, B, Q, R = ride_lqr.design_matrices(P, 200.0, 0.01, 0.17, 1.7)
+    Phi, Gam = (np.array(m) for m in ride_lqr.expm_with_input(A, B, h))
+    # the matrix exponential against its own definition: d/dh e^(A h) = A e^(A h) (central difference)
+    Pp, _ = (np.array(m) for m in ride_lqr.expm_with_input(A, B, h * 1.001))
+    Pm, _ = (np.array(m) for m in ride_lqr.expm_with_input(A, B, h * 0.999))
+    assert np.abs((Pp - Pm) / (0.002 * h) - np.array(A) @ Phi).max() < 1e-4 * np.abs(np.array(A) @ Phi).max()
+    Pd = np.array(ride_lqr.dare_sda(Phi.tolist(), Gam.tolist(), (np.array(Q) * h).tolist(), (np.array(R) * h).tolist()))
+    Qd, Rd = np.array(Q) * h, np.array(R) * h
+    G = Rd + Gam.T @ Pd @ Gam
+    resid = Phi.T @ Pd @ Phi - Phi.T @ Pd @ Gam @ np.linalg.solve(G, Gam.T @ Pd @ Phi) + Qd - Pd
+    assert np.linalg.norm(resid) < 1e-8 * np.linalg.norm(Pd)
+    K = np.linalg.solve(G, Gam.T @ Pd @ Phi)
+    assert np.max(np.abs(np.linalg.eigvals(Phi - Gam @ K))) < 1.0
+    K1, res1 = ride_lqr.lqr(P, 200.0, 0.01, 0.17, 1.7, dt_design=h)
+    K2, _ = ride_lqr.lqr(P, 200.0, 0.01, 0.17, 1.7, dt_design=h)
+    assert K1 == K2 and res1 < 0.05  # reproducible; the projection drops less than 5 %
+    pd_, pc = rd.predict(P, K1, 200.0), rd.predict(P, rd.gains_continuous(P, 200.0, 0.01, 0.17, 1.7), 200.0)
+    assert pd_["stable"] and pc["stable"]
+    for v in rd.DESIGN_SPEEDS_KMH:
+        assert pd_[v]["seat_wk"] == pytest.approx(pc[v]["seat_wk"], abs=0.02)
+
+
+def test_gains_follow_the_cars_parameters():
+    heavy = FullCarParameters(m_body=1600.0, m_l=400.0)
+    K0, _ = ride_lqr.lqr(P, 200.0, 0.01, 0.17, 1.7)
+    K1, _ = ride_lqr.lqr(heavy, 200.0, 0.01, 0.17, 1.7)
+    assert max(abs(a - b) for ra, rb in zip(K0, K1) for a, b in zip(ra, rb)) > 0.01 * max(abs(a) for r in K0 for a in r)
+    assert FullCarControl(heavy, ride_model=True, f_act_ride=200.0, rho_ride=0.01, w_s_ride=0.17,
+                          w_t_ride=1.7).K == K1
+    with pytest.raises(ValueError, match="rho_ride"):
+        FullCarControl(ride_model=True, rho_ride=-1.0)
+
+
+def test_linear_model_of_the_passive_car_against_its_simulation():
+    """Independent references: the passive car's Wk RMS and front travel RMS from the frequency response
+    against the time-domain FullCar on a seeded class C road (80 km/h, 30 s)."""
+    pred = rd.Predictor(rd.CarModel(P), None, 200.0).mean_squares(80.0 / 3.6, GD_N0["C"])
+    V, h, T = 80.0 / 3.6, 1e-3, 20.0
+    n = int(T / h)
+    Z = _road_table(V, h, n, 500.0)
+    car = Coupled(FullCar(P), 10)
+    F0 = (P.F_nom,) * 4
+    a, s = [], []
+    for k in range(n):
+        z0, z1 = tuple(Z[k]), tuple(Z[k + 1])
+        dz = tuple((b - c) / h for b, c in zip(z1, z0))
+        car.model.advance(*F0, *z0, 0.0, 0.0, h, *(0.0,) * 4, *dz, 0.0, 0.0)
+        y = car.model.evaluate(F0, z1, dz)
+        a.append(y["a_seat"])
+        s.append(y["travel_FL"])
+    start = int(3.0 / h)
+    wk = weighted_rms(np.array(a), h, start)
+    assert wk == pytest.approx(math.sqrt(pred["a_seat_wk"][0]), rel=0.10)
+    assert float(np.sqrt(np.mean(np.array(s[start:]) ** 2))) == pytest.approx(math.sqrt(pred["travel"][0]), rel=0.10)
+
+
+def _closed_loop_run(speed_kmh, T=7.0, h=1e-3, f_act=200.0, **law):
+    """Passive car and the car under FullCarControl(**law) with first-order force loops at f_act on the
+    same seeded class C tracks; returns (passive, active) dicts of seat Wk RMS, travel and tyre-load RMS
+    per corner from 2 s on."""
+    V = speed_kmh / 3.6
+    n = int(T / h)
+    Z = _road_table(V, h, n, 300.0)
+
+    cars = [FullCar(P), FullCar(P)]
+    ctl = FullCarControl(P, **law)
+    F_act = [P.F_nom] * 4
+    lag = math.exp(-2 * math.pi * f_act * h)
+    rec = [{"a": [], "s": [], "t": []} for _ in cars]
+    for k in range(n):
+        z0, z1 = tuple(Z[k]), tuple(Z[k + 1])
+        dz = tuple((b - c) / h for b, c in zip(z1, z0))
+        y = cars[1].evaluate(F_act, z0, dz)
+        tr = [y[f"travel_{c}"] for c in CORNERS]
+        rates = [y[f"travel_rate_{c}"] for c in CORNERS]
+        body = (y["z"], y["pitch"], y["roll"])
+        F = ctl.F_ref(y["v_z"], y["pitch_rate"], y["roll_rate"], tr, 0.0, 0.0, rates, body, z0)
+        ctl.advance(y["v_z"], y["pitch_rate"], y["roll_rate"], tr, 0.0, 0.0, h, rates, body, z0)
+        F_new = [Fr + (Fa - Fr) * lag for Fa, Fr in zip(F_act, F)]
+        for car, Fa0, Fa1, r in ((cars[0], [P.F_nom] * 4, [P.F_nom] * 4, rec[0]), (cars[1], F_act, F_new, rec[1])):
+            car.advance(*Fa0, *z0, 0.0, 0.0, h, *((b - a) / h for a, b in zip(Fa0, Fa1)), *dz, 0.0, 0.0)
+            yy = car.evaluate(Fa1, z1, dz)
+            r["a"].append(yy["a_seat"])
+            r["s"].append([yy[f"travel_{c}"] for c in CORNERS])
+            r["t"].append([yy[f"F_tyre_dyn_{c}"] for c in CORNERS])
+        F_act = F_new
+    i0 = int(2.0 / h)
+    out = []
+    for r in rec:
+        out.append({"wk": weighted_rms(np.array(r["a"]), h, i0),
+                    "travel": np.sqrt(np.mean(np.array(r["s"][i0:]) ** 2, axis=0)),
+                    "tyre": np.sqrt(np.mean(np.array(r["t"][i0:]) ** 2, axis=0))})
+    return out
+
+
+@pytest.mark.parametrize("speed_kmh", [50.0, 80.0])
+def test_model_law_is_never_worse_than_passive_on_a_short_run(speed_kmh):
+    """The model mode designed for the speed (the EM car's f_act and rho) on 5 s of class C with a 200 Hz
+    force loop: seat Wk at least 15 % better, no corner's travel or tyre-load RMS above the passive car's."""
+    w_s, w_t = rd.design_weights(200.0, 0.01, speed_kmh)
+    passive, active = _closed_loop_run(speed_kmh, ride_model=True, w_s_ride=w_s, w_t_ride=w_t,
+                                       speed_ride=speed_kmh / 3.6)
+    assert active["wk"] < 0.85 * passive["wk"]
+    assert np.all(active["travel"] <= passive["travel"])
+    assert np.all(active["tyre"] <= passive["tyre"])
+
+
+def test_attitude_by_integral_alone_improves_the_ride_band():
+    """The linear model: the former attitude stiffness (20 kN/m) costs seat Wk at 50 km/h; the default
+    (k_att = 0, attitude by the feed-forward and the integral below 0.3 Hz) improves on the passive car
+    at every map speed."""
+    old = rd.predict(P, None, 200.0, extra=rd.skyhook_law(FullCarControl(P, k_att=20e3)))
+    new = rd.predict(P, None, 200.0, extra=rd.skyhook_law(FullCarControl(P)))
+    assert old[50.0]["seat_wk"] > 1.0
+    for v in rd.DESIGN_SPEEDS_KMH:
+        assert new[v]["seat_wk"] < min(1.0, old[v]["seat_wk"])
+        assert new[v]["travel"] < 1.0
+
+
+def test_default_weights_are_the_designs():
+    """The FullCarController's default w_s_ride, w_t_ride are design_weights for its default f_act_ride,
+    rho_ride and speed_ride (the EM car at 80 km/h): not typed in by hand."""
+    from vga_fmu.parameters import default
+
+    w = rd.design_weights(default("f_act_ride"), default("rho_ride"), 3.6 * default("speed_ride"))
+    assert (default("w_s_ride"), default("w_t_ride")) == pytest.approx(w, rel=1e-3)
