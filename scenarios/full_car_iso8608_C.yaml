@@ -10,6 +10,13 @@ description: >-
   ISO 8608 class C road at 80 km/h, left/right seeds 1 and 2, rear wheels on the front tracks:
   passive full car, the car with four VGAs and with four direct-drive electromagnetic actuators
 wiring: full_car_three
+# The EM car's controller in its model-based mode (docs/full-vehicle.md, "Model-based ride control"):
+# the LQR designed at initialisation for the EM actuator (f_act_ride 200 Hz, rho_ride 0.01) with the
+# travel and tyre-load weights that vga_fmu.vehicle.ride_design.design_weights gives for 80 km/h
+# (the parameters' defaults). The VGA car keeps the modal skyhook (k_att = 0): the model-based law
+# buys it 2 points more of seat Wk for ten times the power (docs, "The frontier").
+components:
+  em_ctl: {parameters: {ride_model: true}}
 inputs:
   passive.z_r_FL: &FL
     iso8608: {class: C, speed_kmh: 80, duration: 12.0, seed: 1}
@@ -154,29 +161,48 @@ plots:
     title: "ISO 8608 C, 80 km/h: bus energy by term"
     panels:
       - {y: [vga_FL.E_bus, vga_FR.E_bus, vga_RL.E_bus, vga_RR.E_bus, em_FL.E_bus, em_FR.E_bus, em_RL.E_bus, em_RR.E_bus], bars: energy_split, labels: [VGA, VGA, VGA, VGA, EM, EM, EM, EM]}
-# What this run must show (vga-fmu run / vga-fmu test exit 1 otherwise): the VGA corners improve
-# on the passive car on the same seeded road. Measured with the fmu backend as shipped; each
-# reason gives the value, the margin and why.
+# What this run must show (vga-fmu run / vga-fmu test exit 1 otherwise): both active cars improve
+# on the passive car on the same seeded road, the EM car's model-based law by a third. Measured
+# with the direct backend (the two backends agree: tests/test_full_car_scenarios.py); each reason
+# gives the value, the margin and why.
 expect:
   seat_wk_rms_active:
-    max: 0.70
+    max: 0.68
     reason: >-
-      0.676 m/s2 measured: at most the passive car's 0.701 m/s2 (3.5 % margin; the Wk-weighted
-      gain on this road is small, so the bound is "not worse than passive")
+      0.656 m/s2 measured (the skyhook VGA car, k_att = 0): 3.6 % margin, and below the passive
+      car's 0.701 m/s2
   seat_acc_rms_active:
-    max: 0.83
-    reason: 0.755 m/s2 measured, 10 % margin, and below the passive car's 0.897 m/s2
+    max: 0.80
+    reason: 0.724 m/s2 measured, 10 % margin, and below the passive car's 0.897 m/s2
   roll_rate_rms_active:
-    max: 0.10
-    reason: 0.0826 rad/s measured, 21 % margin, and below the passive car's 0.124 rad/s
+    max: 0.09
+    reason: 0.0760 rad/s measured, 18 % margin, and below the passive car's 0.124 rad/s
   travel_rms_FL_active:
-    max: 0.0100
-    reason: 8.74 mm measured, 14 % margin, and below the passive car's 10.8 mm
+    max: 0.0105
+    reason: 9.56 mm measured, 10 % margin, and below the passive car's 10.7 mm
+  seat_wk_rms_em:
+    max: 0.49
+    reason: >-
+      0.445 m/s2 measured (the EM car's LQR, -36 % against the passive car's 0.701 m/s2; the
+      linear model predicts -35.5 %): 10 % margin, and below the 0.70 times passive of its target
+  travel_rms_FL_em:
+    max: 0.0107
+    reason: 9.64 mm measured, at most the passive car's 10.7 mm (10 % margin)
+  tyre_load_rms_FL_em:
+    max: 0.226
+    reason: 0.2095 measured, at most the passive car's 0.2261 (8 % margin)
+  tyre_load_rms_RR_em:
+    max: 0.218
+    reason: 0.1546 measured, at most the passive car's 0.2185
+  em_bus_power_mean:
+    value: 516.6
+    rel_tol: 0.05
+    reason: 516.6 W measured at the 48 V bus for four corners over 10 s (mostly copper loss of 1.4 kN RMS per corner), +-5 %
   vga_bus_power_mean:
-    value: 122.9
+    value: 342.3
     rel_tol: 0.05
-    reason: 122.9 W measured at the 48 V bus for four corners over 10 s (116.6 W at the terminals), +-5 %
+    reason: 342.3 W measured at the 48 V bus for four corners over 10 s (331.0 W at the terminals), +-5 %
   vga_power_mean:
-    value: 116.6
+    value: 331.0
     rel_tol: 0.05
-    reason: 116.6 W measured at the terminals for four corners (from E_elec over 10 s), +-5 %
+    reason: 331.0 W measured at the terminals for four corners (from E_elec over 10 s), +-5 %

@@ -3,11 +3,13 @@
 # ISO 8608 road classes A, B, C at 50, 80 and 120 km/h (docs/full-vehicle.md, "Comfort and energy
 # map"). Each point is one co-simulation of the 13 FMUs for 12 s (metrics from 2 s on), on the
 # scenario's seeded left/right tracks with the road class and speed of the point; the rear
-# wheels' delay follows the speed (same wheelbase). One command:
+# wheels' delay follows the speed (same wheelbase). The EM car's model-based controller takes the
+# travel and tyre-load weights designed for the point's speed (point function ride_point: a
+# speed-scheduled design, vga_fmu.vehicle.ride_design.design_weights). One command:
 #   vga-fmu sweep sweeps/full_car_map.yaml --workers 2
 name: full_car_map
 scenario: ../scenarios/full_car_iso8608_C.yaml
-point: vga_fmu.sweep:road_point
+point: vga_fmu.sweep:ride_point
 grid:
   road.class: [A, B, C]
   road.speed_kmh: [50, 80, 120]
@@ -17,6 +19,8 @@ metrics: [seat_wk_rms_passive, seat_wk_rms_active, seat_wk_rms_em,
           roll_rate_rms_passive, roll_rate_rms_active, roll_rate_rms_em,
           travel_rms_FL_passive, travel_rms_FL_active, travel_rms_FL_em,
           tyre_load_rms_FL_passive, tyre_load_rms_FL_active, tyre_load_rms_FL_em,
+          travel_rms_RR_passive, travel_rms_RR_active, travel_rms_RR_em,
+          tyre_load_rms_RR_passive, tyre_load_rms_RR_active, tyre_load_rms_RR_em,
           &vga_power vga_bus_power_mean, &em_power em_bus_power_mean,
           &vga_FL vga_bus_power_FL, &vga_FR vga_bus_power_FR, &vga_RL vga_bus_power_RL, &vga_RR vga_bus_power_RR,
           &em_FL em_bus_power_FL, &em_FR em_bus_power_FR, &em_RL em_bus_power_RL, &em_RR em_bus_power_RR]

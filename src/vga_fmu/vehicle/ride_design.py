@@ -495,6 +495,64 @@ def write_response_figure(out_dir, vga: tuple = (5.0, 10.0), speed_kmh: float = 
     return out_dir / "ride_response.csv"
 
 
+def write_frontier_figure(frontier_csv, map_csv, out_dir) -> Path:
+    """``full_car_frontier.png`` and ``.csv`` in out_dir from the sweeps' tables: per road (class B and C at
+    80 km/h, class C at 50 km/h) the seat Wk RMS against the mean bus power of the EM and VGA cars over
+    the force weight rho (model-based law), the map's skyhook VGA car and the passive car as points."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..sweep import read_table
+
+    fr, mp = read_table(frontier_csv), read_table(map_csv)
+    roads = (("B", 80.0), ("C", 80.0), ("C", 50.0))
+    out_dir = Path(out_dir)
+    rows = []
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    for ax, (cls, v) in zip(axes, roads):
+        pts = [r for r in fr if r["road.class"] == cls and float(r["road.speed_kmh"]) == v]
+        pts.sort(key=lambda r: float(r["em_ctl.rho_ride"]))
+        m = [r for r in mp if r["road.class"] == cls and float(r["road.speed_kmh"]) == v]
+        for r in pts:
+            rows.append({"class": cls, "speed_kmh": v, "car": "EM, LQR", "rho": float(r["em_ctl.rho_ride"]),
+                         "seat_wk": float(r["seat_wk_rms_em"]), "bus_power_W": float(r["em_bus_power_mean"])})
+            rows.append({"class": cls, "speed_kmh": v, "car": "VGA, LQR", "rho": float(r["ctl.rho_ride"]),
+                         "seat_wk": float(r["seat_wk_rms_active"]), "bus_power_W": float(r["vga_bus_power_mean"])})
+        if m:
+            rows.append({"class": cls, "speed_kmh": v, "car": "VGA, skyhook", "rho": float("nan"),
+                         "seat_wk": float(m[0]["seat_wk_rms_active"]), "bus_power_W": float(m[0]["vga_bus_power_mean"])})
+            rows.append({"class": cls, "speed_kmh": v, "car": "passive", "rho": float("nan"),
+                         "seat_wk": float(m[0]["seat_wk_rms_passive"]), "bus_power_W": 0.0})
+        here = [r for r in rows if r["class"] == cls and r["speed_kmh"] == v]
+        for car, style in (("EM, LQR", "o-"), ("VGA, LQR", "s-"), ("VGA, skyhook", "D"), ("passive", "k*")):
+            c = [r for r in here if r["car"] == car]
+            if c:
+                ax.plot([r["bus_power_W"] for r in c], [r["seat_wk"] for r in c], style, label=car, ms=8)
+                for r in c:
+                    if r["rho"] == r["rho"]:
+                        ax.annotate(f"{r['rho']:g}", (r["bus_power_W"], r["seat_wk"]), fontsize=7,
+                                    textcoords="offset points", xytext=(4, 4))
+        ax.set_xscale("symlog", linthresh=10.0)
+        ax.set_title(f"class {cls}, {v:.0f} km/h")
+        ax.set_xlabel("mean bus power, four actuators [W]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("seat Wk RMS [m/s2]")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Comfort against power: the force weight rho of the model-based law (labels), passive as a point")
+    fig.tight_layout()
+    fig.savefig(out_dir / "full_car_frontier.png", dpi=110)
+    plt.close(fig)
+    with open(out_dir / "full_car_frontier.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["class", "speed_kmh", "car", "rho", "seat_wk", "bus_power_W"])
+        w.writeheader()
+        w.writerows(rows)
+    return out_dir / "full_car_frontier.csv"
+
+
 def _main(argv=None) -> int:
     import argparse
     import json
