@@ -116,6 +116,6 @@ expect:
     rel_tol: 0.05
     reason: 163.9 W measured at the bus (the direct-drive comparison holding the same forces), +-5 %
   vga_energy:
-    value: 180.6
+    value: 158.6
     rel_tol: 0.05
-    reason: 180.6 J measured at the terminals over the whole run (four corners), +-5 %
+    reason: 158.6 J measured at the terminals over the whole run (four corners; attitude by the feed-forward and the integral, k_att = 0), +-5 %

@@ -68,6 +68,6 @@ expect:
     max: 2.6
     reason: 2.363 x the static load measured at the bump (the passive car's 2.367), 10 % margin
   vga_energy:
-    value: 205.1
+    value: 346.4
     rel_tol: 0.05
-    reason: 205.1 J measured over the whole run (four corners), +-5 %
+    reason: 346.4 J measured over the whole run (four corners; k_att = 0: the arms follow the bump instead of a travel stiffness), +-5 %
