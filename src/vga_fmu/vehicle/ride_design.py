@@ -1,48 +1,26 @@
-"""Model-based ride control of the full car: the LQR design of FullCarControl's ``model`` mode,
-computed from the car's and the actuator's parameters, and the linear model that predicts what
-any linear law of the car gives on an ISO 8608 road (docs/full-vehicle.md, "Model-based ride
-control").
+"""The model-based ride control's host side (numpy): the linear model that predicts any linear law of
+the full car on the scenarios' road, the choice of the LQR's weights, and the figures
+(docs/ride-control.md). The LQR itself, (L1)-(L4), is :mod:`vga_fmu.vehicle.ride_lqr` (standard
+library: the FullCarController FMU designs it at initialisation).
 
-Design model (state x, 28 values): the linear car of :mod:`vga_fmu.vehicle.full_car` ((F1)-(F10):
-q, q' of :func:`~vga_fmu.vehicle.full_car.second_order_matrices`), the four road heights z_r,i as
-white-noise velocities through a slow leak (z_r' = -eps z_r + w; eps = 2 pi n_min V at the
-design speed, the road band's lower edge), the actuators' force loops as first-order lags
-
-    F' = omega_act (F_ref - F),   omega_act = 2 pi f_act   (the actuator's force bandwidth)    (D1)
-
-and the seat acceleration (F11) through the Wk weighting of ISO 2631-1 without its 100 Hz band
-limit ((W1), (W3), (W4) of :mod:`vga_fmu.vehicle.comfort`; six states x_w, no feed-through). The
-design minimises the integral of
-
-    a_wk^2 / ms_wk + w_s sum s_i^2 / ms_s + w_t sum F_tyre,i^2 / ms_t + rho sum F_ref,i^2 / (m_l g)^2   (D2)
-
-(ms_*: the passive car's mean squares on the design road, so that the weights are ratios): an
-LQR, P from the continuous algebraic Riccati equation by the stable invariant subspace of the
-Hamiltonian, K = R^-1 B^T P. rho, the force weight, is the trade-off's main weight (comfort
-against force and so power). w_s and w_t are chosen by :func:`design` as the smallest (by
-doubling, then bisection on log scale: deterministic) for which the linear model predicts travel
-and dynamic tyre-load RMS of every corner at most beta times the passive car's at every design
-speed.
-
-Implemented law ((C7) of :mod:`vga_fmu.vehicle.suspension`): the gains on the absolute positions
-q and z_r are projected (least squares) onto what a car can measure, the travels s_i and the
-tyre deflections d_i = z_u,i - z_r,i (= -F_tyre_dyn,i / k_t); the velocities are the body's
-(inertial) v_z, theta', phi' and the wheels' z_u,i' = v_b,i - s_i'; F is the controller's own
-copy of (D1) driven by its bounded references; x_w the Wk filter of the seat accelerometer:
-
-    dF_ref = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m + K_x x_w)           (D3)
-
-What the projection leaves out (the rigid motions of body and road together, which only the
-tilted weight feels) is reported (``projection_residual``); the predictions use the projected
-law, in closed loop with the same car and lag (:func:`predict`), on the scenarios' road:
-independent left and right tracks, each rear wheel on its front track delayed by L / V, so that
+Prediction (:class:`Predictor`, :func:`predict`): the closed loop of the car ((F1)-(F10), the
+matrices of :func:`~vga_fmu.vehicle.full_car.second_order_matrices`), the actuators' force loops as
+first-order lags of bandwidth f_act, and a :class:`Law` in state space (the gains of (L4) with the
+controller's actuator model and Wk filter, :func:`law_of_gains`; the skyhook law (C1)-(C6),
+:func:`skyhook_law`), driven by the scenarios' road: independent left and right ISO 8608 tracks
+(Gd(n) = Gd(n0) (n / n0)^-2 over n_min .. n_max), each rear wheel on its front track delayed by L / V:
 
     ms(y) = sum over sides of int |H_y,front(f) + H_y,rear(f) e^(-j 2 pi f L / V)|^2 Gd(f / V) / V df   (D4)
 
-numpy only (host side, after the build: the FMU takes the 100 gains of (D3) as parameters, their
-start values the design for the default parameters, written by ``python -m
-vga_fmu.vehicle.ride_design --write`` into ``vehicle/data/ride_lqr_default.json`` and checked
-by a test against this module).
+on a log grid of frequencies (the seat acceleration weighted by Wk, ISO 2631-1,
+:func:`vga_fmu.vehicle.comfort.response`).
+
+Weights (:func:`design`, :func:`design_weights`): for an actuator bandwidth f_act, a force weight
+rho and a design speed, the smallest tyre-load weight w_t (for each ratio w_s / w_t of
+:data:`WEIGHT_RATIOS`) for which (D4) keeps every corner's travel and dynamic tyre-load RMS at most
+beta times the passive car's; of those the one with the least seat Wk RMS. The search uses the
+continuous-time LQR (:func:`gains_continuous`, Hamiltonian eigenvectors, :func:`care`), an
+independent check of the discrete design the controller computes.
 """
 
 from __future__ import annotations
@@ -55,18 +33,11 @@ import numpy as np
 
 from . import ride_lqr
 from .comfort import response as wk_response
-from .full_car import CORNERS, FullCarParameters, second_order_matrices
+from .full_car import FullCarParameters, second_order_matrices
 from .roadgen import GD_N0, N0, N_BAND
 
-#: the groups of measured signals of (D3), in the order of a gain row
-SIGNALS = (tuple(f"s_{c}" for c in CORNERS) + tuple(f"d_{c}" for c in CORNERS) + ("v_z", "pitch_rate", "roll_rate")
-           + tuple(f"w_{c}" for c in CORNERS) + tuple(f"F_{c}" for c in CORNERS)
-           + tuple(f"xw{k}" for k in range(6)))
-#: names of the 100 gains of (D3), K[i][j] = gain of corner i's reference on signal j [N/unit]
-GAIN_NAMES = tuple(f"K_{c}_{s}" for c in CORNERS for s in SIGNALS)
 #: the design speeds [km/h] (the map's)
 DESIGN_SPEEDS_KMH = (50.0, 80.0, 120.0)
-DEFAULT_FILE = Path(__file__).with_name("data") / "ride_lqr_default.json"
 
 
 def wk_state_space():
@@ -118,7 +89,7 @@ class CarModel:
         self.B_rd = np.vstack([np.zeros((7, 4)), self.Mi @ Bq[:, 8:12]])
 
     def measurement(self):
-        """(Y_x, Y_r, Y_rd): the measured signals y = [s, d, v_z, theta', phi', z_u'] (15) of (D3)
+        """(Y_x, Y_r, Y_rd): the measured signals y = [s, d, v_z, theta', phi', z_u'] (15) of (L4)
         as y = Y_x x_c + Y_r z_r (+ Y_rd z_r' = 0)."""
         Yx = np.zeros((15, 14))
         Yr = np.zeros((15, 4))
@@ -150,7 +121,7 @@ class Law:
 
 
 def law_of_gains(K: np.ndarray, f_act: float, extra: Law | None = None) -> Law:
-    """(D3) with the gains K [4 x 25] as a :class:`Law` (states F_m (4), x_w (6)), plus ``extra`` (the
+    """(L4) with the gains K [4 x 25] as a :class:`Law` (states F_m (4), x_w (6)), plus ``extra`` (the
     slow loops: levelling and attitude integrals), whose output adds to the references."""
     Aw, Bw, Cw = wk_state_space()
     wa = 2.0 * math.pi * f_act

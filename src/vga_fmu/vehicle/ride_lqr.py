@@ -198,7 +198,7 @@ def dare_sda(Phi, Gam, Q, R, tol: float = 1e-11, max_iter: int = 60):
     """P of the DARE P = Phi^T P Phi - Phi^T P Gam (R + Gam^T P Gam)^-1 Gam^T P Phi + Q by (L3)."""
     n = len(Phi)
     Ak = [list(r) for r in Phi]
-    Gk = _mul(_mul(Gam, _solve(R, _T(Gam))), _eye(n)) if False else _mul(Gam, _solve(R, _T(Gam)))
+    Gk = _mul(Gam, _solve(R, _T(Gam)))
     Hk = [list(r) for r in Q]
     I = _eye(n)
     for _ in range(max_iter):
