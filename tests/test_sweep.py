@@ -453,9 +453,10 @@ def test_road_point_sets_class_and_speed_of_every_iso8608_input():
     assert same["inputs"] == read(Path(scen))["inputs"] and ov == {"simulation.stop_time": 6.0}
     doc, _ = S.road_scenario({"road.class": "A", "road.speed_kmh": 120}, scen)
     iso = {k: v["iso8608"] for k, v in doc["inputs"].items()}
-    assert len(iso) == 12 and all(s["class"] == "A" and s["speed_kmh"] == 120.0 for s in iso.values())
+    # three cars and the two controllers' road inputs (the model-based law's tyre deflections)
+    assert len(iso) == 20 and all(s["class"] == "A" and s["speed_kmh"] == 120.0 for s in iso.values())
     rear = [s for k, s in iso.items() if k.endswith(("RL", "RR"))]
-    assert len(rear) == 6 and all(s["delay"] * 120.0 / 3.6 == pytest.approx(2.888, abs=1e-4) for s in rear)
+    assert len(rear) == 10 and all(s["delay"] * 120.0 / 3.6 == pytest.approx(2.888, abs=1e-4) for s in rear)
     assert all("delay" not in s for k, s in iso.items() if k.endswith(("FL", "FR")))
     with pytest.raises(S.SweepError, match="road.class / road.speed_kmh need an input"):
         S.from_dict({"point": "vga_fmu.sweep:road_point", "scenario": str(FIG11), "grid": {"road.class": ["A"]}})
