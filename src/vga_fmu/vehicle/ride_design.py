@@ -1,0 +1,544 @@
+"""The model-based ride control's host side (numpy): the linear model that predicts any linear law of
+the full car on the scenarios' road, the choice of the LQR's weights, and the figures
+(docs/ride-control.md). The LQR itself, (L1)-(L4), is :mod:`vga_fmu.vehicle.ride_lqr` (standard
+library: the FullCarController FMU designs it at initialisation).
+
+Prediction (:class:`Predictor`, :func:`predict`): the closed loop of the car ((F1)-(F10), the
+matrices of :func:`~vga_fmu.vehicle.full_car.second_order_matrices`), the actuators' force loops as
+first-order lags of bandwidth f_act, and a :class:`Law` in state space (the gains of (L4) with the
+controller's actuator model and Wk filter, :func:`law_of_gains`; the skyhook law (C1)-(C6),
+:func:`skyhook_law`), driven by the scenarios' road: independent left and right ISO 8608 tracks
+(Gd(n) = Gd(n0) (n / n0)^-2 over n_min .. n_max), each rear wheel on its front track delayed by L / V:
+
+    ms(y) = sum over sides of int |H_y,front(f) + H_y,rear(f) e^(-j 2 pi f L / V)|^2 Gd(f / V) / V df   (D4)
+
+on a log grid of frequencies (the seat acceleration weighted by Wk, ISO 2631-1,
+:func:`vga_fmu.vehicle.comfort.response`).
+
+Weights (:func:`design`, :func:`design_weights`): for an actuator bandwidth f_act, a force weight
+rho and a design speed, the smallest tyre-load weight w_t (for each ratio w_s / w_t of
+:data:`WEIGHT_RATIOS`) for which (D4) keeps every corner's travel and dynamic tyre-load RMS at most
+beta times the passive car's; of those the one with the least seat Wk RMS. The search uses the
+continuous-time LQR (:func:`gains_continuous`, Hamiltonian eigenvectors, :func:`care`), an
+independent check of the discrete design the controller computes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import ride_lqr
+from .comfort import response as wk_response
+from .full_car import FullCarParameters, second_order_matrices
+from .roadgen import GD_N0, N0, N_BAND
+
+#: the design speeds [km/h] (the map's)
+DESIGN_SPEEDS_KMH = (50.0, 80.0, 120.0)
+
+
+def wk_state_space():
+    """(A_w, B_w, C_w) of :func:`vga_fmu.vehicle.ride_lqr.wk_state_space` as arrays."""
+    A, B, C = ride_lqr.wk_state_space()
+    return np.array(A), np.array(B), np.array(C)
+
+
+def care(A, B, Q, R):
+    """P of A^T P + P A - P B R^-1 B^T P + Q = 0 (stabilising), from the Hamiltonian's stable
+    invariant subspace (eigenvectors); returns (P, K = R^-1 B^T P)."""
+    n = A.shape[0]
+    Ri = np.linalg.inv(R)
+    H = np.block([[A, -B @ Ri @ B.T], [-Q, -A.T]])
+    ev, V = np.linalg.eig(H)
+    idx = np.argsort(ev.real)[:n]
+    if not np.all(ev.real[idx] < 0.0):
+        raise ValueError("Riccati equation: the Hamiltonian has no n-dimensional stable subspace")
+    X1, X2 = V[:n, idx], V[n:, idx]
+    P = np.real(X2 @ np.linalg.inv(X1))
+    P = 0.5 * (P + P.T)
+    return P, Ri @ B.T @ P
+
+
+class CarModel:
+    """The linear car's matrices and measurement maps (numpy) for the design and the predictions."""
+
+    def __init__(self, p: FullCarParameters | None = None):
+        self.p = p = p if p is not None else FullCarParameters()
+        M, K, C, Bq = (np.array(a, dtype=float) for a in second_order_matrices(p))
+        self.Mi = np.diag(1.0 / M)
+        self.K, self.C, self.Bq = K, C, Bq
+        E = np.zeros((4, 7))
+        for i, (x, y) in enumerate(p.corners):
+            E[i, :3] = (1.0, -x, y)
+            E[i, 3 + i] = -1.0
+        self.E = E  # s = E q
+        self.Eb = E.copy()
+        self.Eb[:, 3:] = 0.0  # body point above wheel i
+        self.seat = np.array([1.0, -p.x_seat, p.y_seat, 0.0, 0.0, 0.0, 0.0])
+        # car: x_c = [q, q'], x_c' = A x_c + B_F F + B_r z_r + B_rd z_r'
+        A = np.zeros((14, 14))
+        A[:7, 7:] = np.eye(7)
+        A[7:, :7] = -self.Mi @ K
+        A[7:, 7:] = -self.Mi @ C
+        self.A = A
+        self.B_F = np.vstack([np.zeros((7, 4)), self.Mi @ Bq[:, 0:4]])
+        self.B_r = np.vstack([np.zeros((7, 4)), self.Mi @ Bq[:, 4:8]])
+        self.B_rd = np.vstack([np.zeros((7, 4)), self.Mi @ Bq[:, 8:12]])
+
+    def measurement(self):
+        """(Y_x, Y_r, Y_rd): the measured signals y = [s, d, v_z, theta', phi', z_u'] (15) of (L4)
+        as y = Y_x x_c + Y_r z_r (+ Y_rd z_r' = 0)."""
+        Yx = np.zeros((15, 14))
+        Yr = np.zeros((15, 4))
+        Yx[0:4, :7] = self.E
+        for i in range(4):
+            Yx[4 + i, 3 + i] = 1.0
+            Yr[4 + i, i] = -1.0
+        Yx[8:11, 7:10] = np.eye(3)
+        Yx[11:15, 10:14] = np.eye(4)
+        return Yx, Yr
+
+    def seat_row(self):
+        """(a_x, a_F, a_r): a_seat = a_x x_c + a_F F + a_r z_r, (F11)."""
+        rows = slice(7, 14)
+        return (self.seat @ self.A[rows], self.seat @ self.B_F[rows], self.seat @ self.B_r[rows])
+
+
+@dataclass
+class Law:
+    """A linear law in state space: controller state x_k, x_k' = A x_k + B_y y + B_a a_seat + B_F F_ref,
+    F_ref - F_nom = C x_k + D y (y of :meth:`CarModel.measurement`)."""
+
+    A: np.ndarray
+    B_y: np.ndarray
+    B_a: np.ndarray
+    B_F: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+
+def law_of_gains(K: np.ndarray, f_act: float, extra: Law | None = None) -> Law:
+    """(L4) with the gains K [4 x 25] as a :class:`Law` (states F_m (4), x_w (6)), plus ``extra`` (the
+    slow loops: levelling and attitude integrals), whose output adds to the references."""
+    Aw, Bw, Cw = wk_state_space()
+    wa = 2.0 * math.pi * f_act
+    Ks, Kf, Kx = K[:, :15], K[:, 15:19], K[:, 19:25]
+    A = np.zeros((10, 10))
+    A[:4, :4] = -wa * np.eye(4)
+    A[4:, 4:] = Aw
+    B_y = np.zeros((10, 15))
+    B_a = np.zeros(10)
+    B_a[4:] = Bw
+    B_F = np.zeros((10, 4))
+    B_F[:4] = wa * np.eye(4)
+    C = -np.hstack([Kf, Kx])
+    D = -Ks
+    law = Law(A, B_y, B_a, B_F, C, D)
+    if extra is None:
+        return law
+    n1, n2 = 10, extra.A.shape[0]
+    Z = np.zeros
+    return Law(np.block([[A, Z((n1, n2))], [Z((n2, n1)), extra.A]]), np.vstack([B_y, extra.B_y]),
+               np.concatenate([B_a, extra.B_a]), np.vstack([B_F, extra.B_F]), np.hstack([C, extra.C]),
+               D + extra.D)
+
+
+def closed_loop(car: CarModel, law: Law | None, f_act: float):
+    """(A_cl, B_cl, out): the car with its actuators' lags (D1) under ``law`` (None: passive), road
+    heights z_r (4) in; ``out`` maps the state and z_r to the outputs a_seat, s, F_tyre, F_act - F_nom."""
+    Yx, Yr = car.measurement()
+    ax, aF, ar = car.seat_row()
+    wa = 2.0 * math.pi * f_act
+    if law is None:
+        A, B = car.A, car.B_r
+        n = 14
+        out = {"a_seat": (ax[None], ar[None]), "travel": (np.hstack([car.E, np.zeros((4, 7))]), np.zeros((4, 4))),
+               "F": (np.zeros((4, 14)), np.zeros((4, 4)))}
+    else:
+        nk = law.A.shape[0]
+        n = 14 + 4 + nk
+        A = np.zeros((n, n))
+        B = np.zeros((n, 4))
+        A[:14, :14] = car.A
+        A[:14, 14:18] = car.B_F
+        B[:14] = car.B_r
+        # F_ref = C x_k + D (Yx x_c + Yr z_r)
+        Fx = np.zeros((4, n))
+        Fx[:, :14] = law.D @ Yx
+        Fx[:, 18:] = law.C
+        Fr = law.D @ Yr
+        A[14:18] = wa * Fx
+        A[14:18, 14:18] -= wa * np.eye(4)
+        B[14:18] = wa * Fr
+        # a_seat = ax x_c + aF F + ar z_r
+        a_row = np.zeros(n)
+        a_row[:14] = ax
+        a_row[14:18] = aF
+        A[18:] += law.A @ np.eye(nk, n, 18)
+        A[18:, :14] += law.B_y @ Yx
+        A[18:] += np.outer(law.B_a, a_row)
+        A[18:] += law.B_F @ Fx
+        B[18:] = law.B_y @ Yr + np.outer(law.B_a, ar) + law.B_F @ Fr
+        out = {"a_seat": (a_row[None], ar[None]), "travel": (np.hstack([car.E, np.zeros((4, n - 7))]), np.zeros((4, 4))),
+               "F": (np.eye(4, n, 14), np.zeros((4, 4)))}
+    # dynamic tyre load k_t (z_r - z_u) (c_t = 0 in the design model's outputs; c_t z_r' adds for c_t > 0)
+    Ft = np.zeros((4, n))
+    for i in range(4):
+        Ft[i, 3 + i] = -car.p.k_t
+    out["F_tyre"] = (Ft, car.p.k_t * np.eye(4))
+    return A, B, out
+
+
+class Predictor:
+    """(D4) for a closed loop on a log grid of frequencies: responses and mean squares."""
+
+    def __init__(self, car: CarModel, law: Law | None, f_act: float, n_freq: int = 400,
+                 f_range=(0.05, 150.0)):
+        self.car = car
+        self.f = np.geomspace(f_range[0], f_range[1], n_freq)
+        self.w = 2.0 * math.pi * self.f
+        A, B, out = closed_loop(car, law, f_act)
+        self.A = A
+        n = A.shape[0]
+        X = np.linalg.solve(1j * self.w[:, None, None] * np.eye(n)[None] - A[None],
+                            np.broadcast_to(B.astype(complex), (len(self.w), n, 4)))
+        self.H = {k: Cx[None] @ X + Dr[None] for k, (Cx, Dr) in out.items()}
+        self.H["a_seat_wk"] = self.H["a_seat"] * wk_response(self.f)[:, None, None]
+
+    def stable(self) -> bool:
+        return bool(np.max(np.linalg.eigvals(self.A).real) < 0.0)
+
+    def road_psd(self, speed: float, Gd_n0: float, band=N_BAND) -> np.ndarray:
+        n = self.f / speed
+        return np.where((n >= band[0]) & (n <= band[1]), Gd_n0 * (n / N0) ** -2.0 / speed, 0.0)
+
+    def mean_squares(self, speed: float, Gd_n0: float = GD_N0["C"]) -> dict:
+        """Mean squares (D4) of every output row (a_seat, a_seat_wk: one; travel, F_tyre, F: per corner)."""
+        G = self.road_psd(speed, Gd_n0)
+        d = np.exp(-1j * self.w * self.car.p.wheelbase / speed)
+        res = {}
+        for k, H in self.H.items():
+            tot = 0.0
+            for fr, rr in ((0, 2), (1, 3)):  # left track: FL, then RL delayed; right: FR, RR
+                h = H[:, :, fr] + H[:, :, rr] * d[:, None]
+                tot = tot + np.trapezoid(np.abs(h) ** 2 * G[:, None], self.f, axis=0)
+            res[k] = tot
+        return res
+
+
+def gains_continuous(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_t: float,
+                     speed: float = 80.0 / 3.6) -> np.ndarray:
+    """The continuous-time LQR of (L1)-(L2) (numpy: Hamiltonian eigenvectors, :func:`care`) projected as
+    (L4): the fast stand-in of the weight search and the independent check of
+    :func:`vga_fmu.vehicle.ride_lqr.lqr` (the discrete design the controller computes)."""
+    A, B, Q, R = (np.array(m, dtype=float) for m in ride_lqr.design_matrices(p, f_act, rho, w_s, w_t, speed))
+    _, K = care(A, B, Q, R)
+    K = K * p.m_l * p.g
+    car = CarModel(p)
+    Kpos = np.hstack([K[:, :7], K[:, 14:18]])
+    Tm = np.zeros((8, 11))
+    Tm[0:4, :7] = car.E
+    for i in range(4):
+        Tm[4 + i, 3 + i] = 1.0
+        Tm[4 + i, 7 + i] = -1.0
+    return np.hstack([Kpos @ np.linalg.pinv(Tm), K[:, 7:14], K[:, 18:22], K[:, 22:28]])
+
+
+@dataclass
+class Design:
+    """The outcome of :func:`design`: the weights, the gains of (L4) and what the linear model predicts."""
+
+    f_act: float
+    rho: float
+    speed_kmh: float
+    beta: float
+    w_s: float
+    w_t: float
+    K: np.ndarray
+    projection_residual: float
+    predicted: dict = field(default_factory=dict)
+
+
+def predict(p: FullCarParameters, K, f_act: float, speeds_kmh=DESIGN_SPEEDS_KMH, extra: Law | None = None) -> dict:
+    """Per speed: RMS ratios to the passive car of the seat Wk, the worst corner's travel and tyre load,
+    the worst corner's force RMS [N] and the passive seat Wk RMS [m/s2] on class C (linear model,
+    (D4)); ``stable``: the closed loop's eigenvalues. K None: only ``extra`` (e.g. the skyhook law)."""
+    car = CarModel(p)
+    base = Predictor(car, None, f_act)
+    law = law_of_gains(np.asarray(K, dtype=float), f_act, extra) if K is not None else extra
+    act = Predictor(car, law, f_act)
+    out = {"stable": act.stable()}
+    for v in speeds_kmh:
+        a, b = base.mean_squares(v / 3.6), act.mean_squares(v / 3.6)
+        out[v] = {"seat_wk": float(np.sqrt(b["a_seat_wk"][0] / a["a_seat_wk"][0])),
+                  "travel": float(np.max(np.sqrt(b["travel"] / a["travel"]))),
+                  "tyre": float(np.max(np.sqrt(b["F_tyre"] / a["F_tyre"]))),
+                  "force_rms_C": float(np.max(np.sqrt(b["F"]))),
+                  "seat_wk_passive_C": float(np.sqrt(a["a_seat_wk"][0]))}
+    return out
+
+
+#: the ratios w_s / w_t that :func:`design` tries
+WEIGHT_RATIOS = (0.03, 0.1, 0.3)
+
+
+def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float = 0.01, speed_kmh: float = 80.0,
+           beta: float = 0.95, final: bool = True) -> Design:
+    """The weights w_s, w_t of (L2) for the car p, actuators of force bandwidth f_act [Hz], the force
+    weight rho and the design speed [km/h]: for each ratio w_s / w_t of :data:`WEIGHT_RATIOS`, the
+    smallest w_t (doubling from 0.1, then 10 bisections on log w_t) for which the linear model
+    predicts travel and dynamic tyre-load RMS of every corner at most beta times the passive
+    car's at the design speed; of those, the one with the least seat Wk RMS. Deterministic.
+    ``final``: the gains of the discrete design the controller computes
+    (:func:`vga_fmu.vehicle.ride_lqr.lqr`), else the continuous stand-in.
+    """
+    p = p if p is not None else FullCarParameters()
+    V = speed_kmh / 3.6
+
+    def trial(w_s, w_t):
+        K = gains_continuous(p, f_act, rho, w_s, w_t, V)
+        pr = predict(p, K, f_act, (speed_kmh,))
+        r = pr[speed_kmh]
+        return pr["stable"] and r["travel"] <= beta and r["tyre"] <= beta, r["seat_wk"]
+
+    best = None
+    for g in WEIGHT_RATIOS:
+        lo, hi = None, 0.1
+        while True:
+            ok, wk = trial(g * hi, hi)
+            if ok:
+                break
+            lo, hi = hi, 2.0 * hi
+            if hi > 1e4:
+                break
+        if not ok:
+            continue
+        if lo is not None:
+            for _ in range(10):
+                mid = math.sqrt(lo * hi)
+                ok_m, wk_m = trial(g * mid, mid)
+                if ok_m:
+                    hi, wk = mid, wk_m
+                else:
+                    lo = mid
+        if best is None or wk < best[0]:
+            best = (wk, g * hi, hi)
+    if best is None:
+        raise ValueError(f"no weights keep travel and tyre load within {beta} of the passive car's")
+    _, w_s, w_t = best
+    if final:
+        K, resid = ride_lqr.lqr(p, f_act, rho, w_s, w_t, V)
+        K = np.array(K)
+    else:
+        K, resid = gains_continuous(p, f_act, rho, w_s, w_t, V), float("nan")
+    return Design(f_act, rho, speed_kmh, beta, w_s, w_t, K, resid, predict(p, K, f_act))
+
+
+_WEIGHTS: dict = {}
+
+
+def design_weights(f_act: float, rho: float, speed_kmh: float, beta: float = 0.95) -> tuple[float, float]:
+    """(w_s, w_t) of :func:`design` for the default car, rounded to 4 significant digits (what the
+    scenarios and the sweeps' point function set); cached per process."""
+    key = (float(f_act), float(rho), float(speed_kmh), float(beta))
+    if key not in _WEIGHTS:
+        d = design(f_act=f_act, rho=rho, speed_kmh=speed_kmh, beta=beta, final=False)
+        _WEIGHTS[key] = (float(f"{d.w_s:.4g}"), float(f"{d.w_t:.4g}"))
+    return _WEIGHTS[key]
+
+
+def skyhook_law(ctl) -> Law:
+    """The linear part of the law (C1)-(C6) of a :class:`vga_fmu.vehicle.suspension.FullCarControl`
+    (its bounds aside) as a :class:`Law` with the states [h_f, F_Iz, M_Iy, M_Ix]: the output matrices by
+    evaluating the law on unit inputs and states, the integrals' and the filter's dynamics from (C2)-(C4)."""
+    from .suspension import FullCarControl
+
+    if not isinstance(ctl, FullCarControl) or ctl.ride_model:
+        raise ValueError("skyhook_law takes a FullCarControl in its skyhook mode")
+    F0 = ctl.F_nom
+    zero = (0.0,) * 4
+
+    def out(v=(0.0, 0.0, 0.0), s=zero, state=(0.0, 0.0, 0.0, 0.0)):
+        saved = ctl.get_state()
+        ctl.set_state(list(state) + saved[4:])
+        try:
+            return np.array(ctl._unbounded(*v, s, 0.0, 0.0)) - F0
+        finally:
+            ctl.set_state(saved)
+
+    D = np.zeros((4, 15))
+    for j in range(4):
+        e = [0.0] * 4
+        e[j] = 1.0
+        D[:, j] = out(s=tuple(e))
+    for j in range(3):
+        e = [0.0] * 3
+        e[j] = 1.0
+        D[:, 8 + j] = out(v=tuple(e))
+    C = np.zeros((4, 4))
+    for j in range(4):
+        e = [0.0] * 4
+        e[j] = 1.0
+        C[:, j] = out(state=tuple(e))
+    A = np.zeros((4, 4))
+    B_y = np.zeros((4, 15))
+    p = ctl.p
+    dth = np.array([-1.0, -1.0, 1.0, 1.0]) / (2 * ctl.L)  # (C1)
+    dph = np.array([1.0 / p.t_f, -1.0 / p.t_f, 1.0 / p.t_r, -1.0 / p.t_r]) / 2
+    if ctl.T_level > 0.0:
+        A[0, 0] = -1.0 / ctl.T_level
+        B_y[0, :4] = 0.25 / ctl.T_level
+        A[1, 0] = ctl.S_z * ctl.ki_level
+    else:  # h_f = h_s
+        B_y[1, :4] = ctl.S_z * ctl.ki_level * 0.25
+    B_y[2, :4] = ctl.S_th * ctl.ki_att * dth
+    B_y[3, :4] = ctl.S_ph * ctl.ki_att * dph
+    return Law(A, B_y, np.zeros(4), np.zeros((4, 4)), C, D)
+
+
+def seat_response(p: FullCarParameters, laws: dict, speed_kmh: float = 80.0, n_freq: int = 400) -> dict:
+    """The road -> seat transmissibility, Wk-weighted, of each law (name -> (Law or None, f_act)):
+    sqrt(sum over the two tracks of |H_front + H_rear e^(-j 2 pi f L / V)|^2) [(m/s2)/m] on a log grid
+    from 0.3 to 50 Hz (the mean square of (D4) is its square integrated against the track's PSD)."""
+    car = CarModel(p)
+    res = {}
+    f = None
+    for name, (law, f_act) in laws.items():
+        pr = Predictor(car, law, f_act, n_freq=n_freq, f_range=(0.3, 50.0))
+        d = np.exp(-1j * pr.w * p.wheelbase / (speed_kmh / 3.6))
+        H = pr.H["a_seat_wk"][:, 0, :]
+        res[name] = np.sqrt(sum(np.abs(H[:, fr] + H[:, rr] * d) ** 2 for fr, rr in ((0, 2), (1, 3))))
+        f = pr.f
+    res["f"] = f
+    return res
+
+
+def write_response_figure(out_dir, vga: tuple = (5.0, 10.0), speed_kmh: float = 80.0) -> Path:
+    """``ride_response.csv`` and ``.png`` in out_dir: the Wk-weighted road -> seat transmissibility of
+    :func:`seat_response` at speed_kmh for the passive car, the skyhook law with the former attitude
+    stiffness (k_att = 20 kN/m) and with the default (k_att = 0), and the model-based law of the EM car
+    (defaults) and of the VGA car (vga = (f_act_ride, rho_ride), weights of :func:`design_weights`)."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..parameters import default
+    from .suspension import FullCarControl
+
+    p = FullCarParameters()
+    V = speed_kmh / 3.6
+    em = design_weights(default("f_act_ride"), default("rho_ride"), speed_kmh)
+    vw = design_weights(vga[0], vga[1], speed_kmh)
+    K_em, _ = ride_lqr.lqr(p, default("f_act_ride"), default("rho_ride"), em[0], em[1], V)
+    K_vga, _ = ride_lqr.lqr(p, vga[0], vga[1], vw[0], vw[1], V)
+    f_em, f_vga = default("f_act_ride"), vga[0]
+    laws = {"passive": (None, f_em),
+            "skyhook, k_att 20 kN/m (former)": (skyhook_law(FullCarControl(p, k_att=20e3)), f_em),
+            "skyhook, k_att 0": (skyhook_law(FullCarControl(p)), f_em),
+            f"LQR, EM ({f_em:.0f} Hz)": (law_of_gains(np.array(K_em), f_em), f_em),
+            f"LQR, VGA ({f_vga:.0f} Hz, rho {vga[1]:g})": (law_of_gains(np.array(K_vga), f_vga), f_vga)}
+    r = seat_response(p, laws, speed_kmh)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    names = [k for k in laws]
+    with open(out_dir / "ride_response.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["f_Hz"] + names)
+        for k, f in enumerate(r["f"]):
+            w.writerow([f"{f:.5g}"] + [f"{r[n][k]:.5g}" for n in names])
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for n in names:
+        ax.loglog(r["f"], r[n], label=n, lw=2.0 if n == "passive" else 1.4)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("Wk-weighted seat acceleration per road height [(m/s2)/m]")
+    ax.set_title(f"Road -> seat (Wk), both tracks, rear wheels delayed, {speed_kmh:.0f} km/h (linear model)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_dir / "ride_response.png", dpi=110)
+    plt.close(fig)
+    return out_dir / "ride_response.csv"
+
+
+def write_frontier_figure(frontier_csv, map_csv, out_dir) -> Path:
+    """``full_car_frontier.png`` and ``.csv`` in out_dir from the sweeps' tables: per road (class B and C at
+    80 km/h, class C at 50 km/h) the seat Wk RMS against the mean bus power of the EM and VGA cars over
+    the force weight rho (model-based law), the map's skyhook VGA car and the passive car as points."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..sweep import read_table
+
+    fr, mp = read_table(frontier_csv), read_table(map_csv)
+    roads = (("B", 80.0), ("C", 80.0), ("C", 50.0))
+    out_dir = Path(out_dir)
+    rows = []
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    for ax, (cls, v) in zip(axes, roads):
+        pts = [r for r in fr if r["road.class"] == cls and float(r["road.speed_kmh"]) == v]
+        pts.sort(key=lambda r: float(r["em_ctl.rho_ride"]))
+        m = [r for r in mp if r["road.class"] == cls and float(r["road.speed_kmh"]) == v]
+        for r in pts:
+            rows.append({"class": cls, "speed_kmh": v, "car": "EM, LQR", "rho": float(r["em_ctl.rho_ride"]),
+                         "seat_wk": float(r["seat_wk_rms_em"]), "bus_power_W": float(r["em_bus_power_mean"])})
+            rows.append({"class": cls, "speed_kmh": v, "car": "VGA, LQR", "rho": float(r["ctl.rho_ride"]),
+                         "seat_wk": float(r["seat_wk_rms_active"]), "bus_power_W": float(r["vga_bus_power_mean"])})
+        if m:
+            rows.append({"class": cls, "speed_kmh": v, "car": "VGA, skyhook", "rho": float("nan"),
+                         "seat_wk": float(m[0]["seat_wk_rms_active"]), "bus_power_W": float(m[0]["vga_bus_power_mean"])})
+            rows.append({"class": cls, "speed_kmh": v, "car": "passive", "rho": float("nan"),
+                         "seat_wk": float(m[0]["seat_wk_rms_passive"]), "bus_power_W": 0.0})
+        here = [r for r in rows if r["class"] == cls and r["speed_kmh"] == v]
+        for car, style in (("EM, LQR", "o-"), ("VGA, LQR", "s-"), ("VGA, skyhook", "D"), ("passive", "k*")):
+            c = [r for r in here if r["car"] == car]
+            if c:
+                ax.plot([r["bus_power_W"] for r in c], [r["seat_wk"] for r in c], style, label=car, ms=8)
+                for r in c:
+                    if r["rho"] == r["rho"]:
+                        ax.annotate(f"{r['rho']:g}", (r["bus_power_W"], r["seat_wk"]), fontsize=7,
+                                    textcoords="offset points", xytext=(4, 4))
+        ax.set_xscale("symlog", linthresh=10.0)
+        ax.set_title(f"class {cls}, {v:.0f} km/h")
+        ax.set_xlabel("mean bus power, four actuators [W]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("seat Wk RMS [m/s2]")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Comfort against power: the force weight rho of the model-based law (labels), passive as a point")
+    fig.tight_layout()
+    fig.savefig(out_dir / "full_car_frontier.png", dpi=110)
+    plt.close(fig)
+    with open(out_dir / "full_car_frontier.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["class", "speed_kmh", "car", "rho", "seat_wk", "bus_power_W"])
+        w.writeheader()
+        w.writerows(rows)
+    return out_dir / "full_car_frontier.csv"
+
+
+def _main(argv=None) -> int:
+    import argparse
+    import json
+
+    ap = argparse.ArgumentParser(description="The model-based ride design (weights and predictions) for the "
+                                             "default car")
+    ap.add_argument("--f-act", type=float, default=200.0, help="actuator force bandwidth [Hz]")
+    ap.add_argument("--rho", type=float, default=0.01, help="force weight")
+    ap.add_argument("--speed-kmh", type=float, default=80.0)
+    a = ap.parse_args(argv)
+    d = design(f_act=a.f_act, rho=a.rho, speed_kmh=a.speed_kmh)
+    print(json.dumps({"w_s": d.w_s, "w_t": d.w_t, "projection_residual": d.projection_residual,
+                      "predicted": {str(k): v for k, v in d.predicted.items()}}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())
