@@ -70,4 +70,6 @@ expect:
   vga_energy:
     value: 346.4
     rel_tol: 0.05
-    reason: 346.4 J measured over the whole run (four corners; k_att = 0: the arms follow the bump instead of a travel stiffness), +-5 %
+    reason: >-
+      346.4 J measured over the whole run (four corners; k_att = 0: the arms follow the bump
+      instead of a travel stiffness), +-5 %
