@@ -85,7 +85,8 @@ class InputExtrapolation:
         outputs with direct feedthrough are evaluated with there until the host
         sets new inputs (docs/model.md, "FMU semantics").
         """
-        return tuple(u + d * self.h_last for u, d in zip(self.u_last, self.du_last))
+        h = self.h_last  # a list, not a generator: compiled, a generator costs more than the sums
+        return tuple([u + d * h for u, d in zip(self.u_last, self.du_last)])
 
     # --- state (plain floats, for FMU get/set state) ------------------------------
     def get_state(self) -> list[float]:

@@ -56,6 +56,15 @@ _VARIABILITY = {"continuous": Variability.continuous, "fixed": Variability.fixed
                 "tunable": Variability.tunable}
 
 
+def _getter(names):
+    """obj -> the tuple of its attributes ``names`` (one C call: operator.attrgetter), for any length."""
+    if len(names) > 1:
+        return attrgetter(*names)
+    if names:
+        return lambda obj, _g=attrgetter(names[0]): (_g(obj),)
+    return lambda obj: ()
+
+
 class StepSizeWarning(UserWarning):
     """A communication step longer than the FMU's validated limit (``H_VALIDATED``), through the host
     process's Python ``warnings`` (shown once per process by default), besides the FMI log."""
@@ -134,6 +143,8 @@ class VgaSlave(SlaveBase):
             if row["limits"] is not None and row["causality"] == "input":
                 self._limits.append((name, float(row["limits"][0]), float(row["limits"][1])))
         self._input_names = tuple(n for n, _, _ in self.INPUTS)
+        self._inputs_of = _getter(self._input_names)  # per step: one C call, not a generator
+        self._step_state_of = _getter(self.STEP_STATE)
         self._limit_of = {self._names.index(r["name"]): tuple(map(float, r["limits"])) for r in self.interface()
                           if r["limits"] is not None}
         lim = {n: (lo, hi) for n, lo, hi in self._limits}
@@ -142,8 +153,7 @@ class VgaSlave(SlaveBase):
         self._h_max = math.inf  # the longest step within MAX_SUBSTEPS (set by _rebuild)
         out = tuple(n for n, _ in self.OUTPUTS)
         self._output_names = out
-        self._outputs_of = attrgetter(*out) if len(out) > 1 else (
-            (lambda obj, _g=attrgetter(out[0]): (_g(obj),)) if out else (lambda obj: ()))
+        self._outputs_of = _getter(out)
         self._last_outputs = self._outputs_of(self)  # the last valid (finite) outputs
         self._bad_output: str | None = None  # why the outputs at this point are not finite
         self._refused_state: str | None = None  # a refused fmi2SetFMUstate, reported by the next step
@@ -207,7 +217,7 @@ class VgaSlave(SlaveBase):
         """
         if self._continued:
             return self.model.inputs.at_end()
-        return tuple(getattr(self, n) for n in self._input_names)
+        return self._inputs_of(self)
 
     def params(self, *names) -> dict:
         """Current values of the named parameters, as keyword arguments."""
@@ -409,7 +419,7 @@ class VgaSlave(SlaveBase):
                                                   if not math.isfinite(v)) + ")"
 
     def do_step(self, current_time, step_size):
-        kept = [getattr(self, n) for n in self.STEP_STATE] if self.STEP_STATE else ()
+        kept = self._step_state_of(self)
         try:
             if self._params_dirty:
                 self._rebuild()
