@@ -154,6 +154,7 @@ class VgaSlave(SlaveBase):
         out = tuple(n for n, _ in self.OUTPUTS)
         self._output_names = out
         self._outputs_of = _getter(out)
+        self._getters: dict = {}  # tuple of value references -> the getter of their values (get_real)
         self._last_outputs = self._outputs_of(self)  # the last valid (finite) outputs
         self._bad_output: str | None = None  # why the outputs at this point are not finite
         self._refused_state: str | None = None  # a refused fmi2SetFMUstate, reported by the next step
@@ -356,8 +357,14 @@ class VgaSlave(SlaveBase):
     def get_real(self, vrs):
         if self._dirty:
             self._refresh()
-        names = self._names
-        return [float(getattr(self, names[vr])) for vr in vrs]
+        key = tuple(vrs)
+        get = self._getters.get(key)
+        if get is None:  # one attrgetter per set of value references a host reads (a few per host)
+            names = self._names
+            get = _getter(tuple(names[vr] for vr in key))
+            if len(self._getters) < 64:
+                self._getters[key] = get
+        return [float(v) for v in get(self)]
 
     # the same calls under their FMI 3.0 names (pythonfmu3: fmi3SetFloat64, fmi3GetFloat64;
     # vga_fmu.fmi.target), so that one class serves both targets
