@@ -70,6 +70,7 @@ TIERS = {
     "test_host_pythons": "e2e",
     "test_hostenv": "fmu",
     "test_install": "e2e",
+    "test_junit_targets": "unit",
     "test_kinematics": "unit",
     "test_layout": "fmu",
     "test_libcosim_exit": "fmu",

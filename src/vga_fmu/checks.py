@@ -177,7 +177,9 @@ def write_junit(path, suites: Sequence[tuple[str, Sequence[CheckResult]]], secon
     naming ``path`` when it is not a regular file (:func:`output_file_problem`) or the write fails."""
     from .analysis.io import write_bytes_atomic
 
+    from .files import OutputFileError
+
     why = output_file_problem(path)
-    if why:
-        raise OSError(why)
+    if why:  # one message, exit 2 (cli.main): never a rename over a folder or a device
+        raise OutputFileError(path, why.split(": ", 1)[1] if why.startswith(f"{path}: ") else why)
     return write_bytes_atomic(Path(path), junit_xml(suites, seconds))

@@ -145,8 +145,12 @@ def cmd_test(args) -> int:
 
 
 def _test(args, overrides) -> int:
-    from ..checks import write_junit
+    from ..checks import output_file_problem, write_junit
 
+    why = output_file_problem(args.junit) if args.junit else None
+    if why:  # refused before any scenario runs, not after (a folder or a device is never replaced)
+        print(f"vga-fmu test: {why}", file=sys.stderr)
+        return EXIT_UNCHECKABLE
     reports, status = run_all(args.paths, backend=args.backend, overrides=overrides, out=args.out,
                               fmu_dir=args.fmu_dir, plots=not args.no_plots and args.out is not None,
                               quiet=args.quiet)
