@@ -116,6 +116,8 @@ expect:
     rel_tol: 0.05
     reason: 166.7 W measured at the bus (the direct-drive comparison holding the same forces), +-5 %
   vga_energy:
-    value: 158.6
+    value: 110.9
     rel_tol: 0.05
-    reason: 158.6 J measured at the terminals over the whole run (four corners; attitude by the feed-forward and the integral, k_att = 0), +-5 %
+    reason: >-
+      110.9 J measured at the terminals over the whole run (four corners, the hold on; attitude by
+      the feed-forward and the integral, k_att = 0), +-5 %

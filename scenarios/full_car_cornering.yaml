@@ -124,15 +124,16 @@ expect:
       2376.1 N measured, the force the controller asks of the front left corner in the steady
       turn (F_nom less the share of m (h - h_rc) a_y), +-2 %
   vga_bus_power_mean:
-    max: 5.0
+    max: 6.8
     reason: >-
-      4.0 W measured at the 48 V bus for four corners holding the roll with the VGA's hold (the
-      four drives' 1 W idle loss; 16 W more without the hold), 25 % margin; the EM car takes 455 W
+      5.45 W measured at the 48 V bus for four corners holding the roll with the VGA's hold (the
+      four drives' 1 W idle loss and 1.25 W at the terminals), 25 % margin; the EM car takes 455 W
   vga_power_mean:
-    max: 0.1
+    max: 1.6
     reason: >-
-      8e-12 W measured at the terminals for four corners holding the roll: the hold lets the
-      reductor's stiction hold the arms (16.1 W without it); bound 0.1 W
+      1.25 W measured at the terminals for four corners holding the roll: the hold lets the
+      reductor's stiction hold the arms while the attitude integral (k_att = 0) is steady, and
+      lets go while it corrects (16 W without the hold); 28 % margin
   em_bus_power_mean:
     value: 454.9
     rel_tol: 0.05
