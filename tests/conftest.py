@@ -84,6 +84,7 @@ TIERS = {
     "test_readme_commands": "fmu",
     "test_reference": "fmu",
     "test_report": "fmu",
+    "test_ride_design": "fmu",
     "test_road": "fmu",
     "test_scenario_safety": "fmu",
     "test_skyhook": "fmu",
