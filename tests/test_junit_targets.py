@@ -45,5 +45,5 @@ def test_test_junit_onto_a_folder_is_refused_before_any_scenario_runs(tmp_path, 
     scenario = ROOT / "scenarios" / "fig11_force_tracking.yaml"
     assert main(["test", str(scenario), "--junit", str(tmp_path)]) == 2
     out, err = capsys.readouterr()
-    assert "is a folder" in err and str(tmp_path) in err and "Traceback" not in err, err
+    assert "a folder, not a regular file" in err and str(tmp_path) in err and "Traceback" not in err, err
     assert "fig11" not in out  # nothing ran

@@ -119,11 +119,13 @@ def xml_text(text) -> str:
 def output_file_problem(path) -> str | None:
     """Why ``path`` cannot take a report written whole (a folder, a device such as /dev/null or /dev/full,
     a FIFO: a rename over it would replace the node), or None. Checked before the work starts."""
+    from .files import OutputFileError, check_output_file
+
     p = Path(path)
-    if p.is_dir():
-        return f"{path}: is a folder; give a file name (e.g. {Path(path) / 'report.xml'})"
-    if os.path.lexists(p) and not p.is_file():
-        return f"{path}: not a regular file (a device, FIFO or socket): refused, it is not replaced"
+    try:
+        check_output_file(p)  # a device, FIFO or socket: named by its kind, never replaced
+    except OutputFileError as e:
+        return str(e)
     parent = p.parent if str(p.parent) else Path(".")
     if parent.exists() and not parent.is_dir():
         return f"{path}: {parent} is not a folder"

@@ -47,7 +47,7 @@ def collect(paths) -> tuple[list[Path], list[ScenarioReport]]:
                 bad.append(ScenarioReport(str(p), p.name or str(p), [CheckResult(
                     "scenario", "error", message=f"{p}: the folder holds no scenario (*.yaml, *.yml)")],
                     readable=False))
-        elif p.is_file():
+        elif p.exists():  # a file, or a FIFO or device the scenario reader refuses by its kind
             found = [p]
         else:
             bad.append(ScenarioReport(str(p), p.stem or str(p), [CheckResult(
