@@ -507,6 +507,7 @@ def _raw_steps(inst, ins, outs):
         for k in range(k0, k0 + n):
             for i, v in enumerate(values[k][:ni]):
                 uin[i] = v
+            inst._t = k * h  # the time an fmi2Fatal is reported at (the same cost for both FMUs)
             one(k * h, h)
         return time.perf_counter() - t0
     return run
