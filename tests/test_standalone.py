@@ -115,7 +115,6 @@ def test_loader_exports_every_fmi2_function_of_pythonfmus_wrapper(loader):
 
 @linux_only
 def test_fmi3_loader_exports_every_fmi3_function_of_pythonfmu3s_wrapper(tmp_path):
-    import pythonfmu3
 
     from vga_fmu.fmi.standalone import StandaloneError, compile_loader
 
@@ -125,7 +124,12 @@ def test_fmi3_loader_exports_every_fmi3_function_of_pythonfmu3s_wrapper(tmp_path
         loader = compile_loader(tmp_path / "Model.so", fmi="3")
     except StandaloneError as e:
         pytest.skip(str(e))
-    wrapper = next(Path(pythonfmu3.__file__).parent.glob("resources/binaries/x86_64-linux/*.so"))
+    # the installed wheel's binary (not pythonfmu3.__file__: after an FMI 3.0 FMU ran in this process that
+    # module may be the FMU's bundled copy, which carries no binaries)
+    from importlib.metadata import distribution
+
+    binaries = Path(distribution("pythonfmu3").locate_file("pythonfmu3/resources/binaries/x86_64-linux"))
+    wrapper = next(binaries.glob("*.so"))
 
     def exported(p):
         out = subprocess.run(["nm", "-D", "--defined-only", str(p)], capture_output=True, text=True).stdout
