@@ -115,7 +115,6 @@ def test_loader_exports_every_fmi2_function_of_pythonfmus_wrapper(loader):
 
 @linux_only
 def test_fmi3_loader_exports_every_fmi3_function_of_pythonfmu3s_wrapper(tmp_path):
-
     from vga_fmu.fmi.standalone import StandaloneError, compile_loader
 
     if not shutil.which("nm"):
