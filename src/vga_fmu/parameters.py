@@ -191,7 +191,7 @@ PARAMETERS: dict[str, ParameterInfo] = {
         _p("event_height", 0.0, "m", "Height of the bump (negative: depth of a pothole; 0: no event)",
            "vga_fmu.roadgen (G2)", ANY),
         _p("road_delay", 0.0, "s", "Delay of the road (a rear wheel: wheelbase / speed); flat before it",
-           "vga_fmu.roadgen (G4), issue 10", NONNEGATIVE),
+           "vga_fmu.roadgen (G4)", NONNEGATIVE),
         # full vehicle (issue 10): FullCar, vga_fmu.vehicle.full_car (F1)-(F11); docs/full-vehicle.md,
         # "Parameters". A mid-size saloon after the BMW 530i (E60) of the electromagnetic-suspension
         # study of Gysen et al., IEEE TVT 59(3), 2010: published dimensions where stated, otherwise
