@@ -62,12 +62,10 @@ def short(value) -> str:
         return f"<{type(value).__name__}>"
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that bounds the nesting while composing (the composer recurses)."""
+class _Bounded:
+    """Bounds the nesting while composing (the composer recurses): mixed in before a loader's Composer."""
 
-    def __init__(self, stream):
-        super().__init__(stream)
-        self._depth = 0
+    _depth = 0
 
     def compose_node(self, parent, index):
         self._depth += 1
@@ -81,34 +79,25 @@ class _Loader(yaml.SafeLoader):
             self._depth -= 1
 
 
+class _Loader(_Bounded, yaml.SafeLoader):
+    """SafeLoader with the bounded composer."""
+
+
 if getattr(yaml, "__with_libyaml__", False):  # libyaml scans and parses; composing (bounded) stays here
     from yaml.composer import Composer
     from yaml.constructor import SafeConstructor
     from yaml.cyaml import CParser
     from yaml.resolver import Resolver
 
-    class _CLoader(Composer, CParser, SafeConstructor, Resolver):
+    class _CLoader(_Bounded, Composer, CParser, SafeConstructor, Resolver):
         """libyaml's event parser (C: about 10x faster on a 10^5-entry scenario) under the same bounded
-        composer, duplicate-key and alias checks as :class:`_Loader` (its ``compose_node`` below)."""
+        composer, duplicate-key and alias checks as :class:`_Loader`."""
 
         def __init__(self, stream):
             CParser.__init__(self, stream)
             Composer.__init__(self)
             SafeConstructor.__init__(self)
             Resolver.__init__(self)
-            self._depth = 0
-
-        def compose_node(self, parent, index):
-            self._depth += 1
-            try:
-                if self._depth > MAX_DEPTH:
-                    mark = self.peek_event().start_mark
-                    raise YamlProblem("(document)", f"nested deeper than {MAX_DEPTH} levels at line "
-                                                    f"{mark.line + 1}, column {mark.column + 1} (limit "
-                                                    f"{MAX_DEPTH})")
-                return Composer.compose_node(self, parent, index)
-            finally:
-                self._depth -= 1
 
     _LOADER = _CLoader
 else:
