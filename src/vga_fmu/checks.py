@@ -175,13 +175,8 @@ def junit_xml(suites: Sequence[tuple[str, Sequence[CheckResult]]], seconds: floa
 
 
 def write_junit(path, suites: Sequence[tuple[str, Sequence[CheckResult]]], seconds: float | None = None) -> Path:
-    """Write :func:`junit_xml` to ``path``, whole or not at all. Raises ``OSError`` with a message
-    naming ``path`` when it is not a regular file (:func:`output_file_problem`) or the write fails."""
+    """Write :func:`junit_xml` to ``path``, whole or not at all (the shared atomic write: a folder, device
+    or FIFO at ``path`` and a full disk raise :class:`vga_fmu.files.OutputFileError` naming ``path``)."""
     from .analysis.io import write_bytes_atomic
 
-    from .files import OutputFileError
-
-    why = output_file_problem(path)
-    if why:  # one message, exit 2 (cli.main): never a rename over a folder or a device
-        raise OutputFileError(path, why.split(": ", 1)[1] if why.startswith(f"{path}: ") else why)
     return write_bytes_atomic(Path(path), junit_xml(suites, seconds))
