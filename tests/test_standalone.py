@@ -389,7 +389,14 @@ def test_a_c_host_that_embeds_another_python_runs_the_fmus_in_it(standalone, tmp
     r = subprocess.run(argv, capture_output=True, text=True, timeout=600, env={"PYTHONHOME": str(prefix)})
     assert r.returncode == 0, r.stderr[-3000:]
     assert f"embedded Python {ver}." in r.stderr
-    assert "per-step code: pure" in r.stderr  # that interpreter's: the compiled modules are the build's
+    # the FMU runs compiled code under that interpreter exactly when it carries modules built for it
+    # (.ci/run prepares every installed Python; a build without them falls back to the same Python sources)
+    tag = f".cpython-{ver.replace('.', '')}-"
+    for n in ("VgaActuator", "FullCar"):
+        with zipfile.ZipFile(standalone[n]) as z:
+            carries = any(tag in m for m in z.namelist())
+        want = f"per-step code: compiled (Cython, {tag[:-1]}" if carries else "per-step code: pure"
+        assert want in r.stderr, (n, want, r.stderr[-2000:])
     rows = _rows(r.stdout)
     for i, n in enumerate(("VgaActuator", "FullCar")):
         ref = reference(ROOT / "fmus" / f"{n}.fmu")
