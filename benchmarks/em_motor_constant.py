@@ -4,7 +4,7 @@ car (docs/full-vehicle.md, "The EM baseline's motor constant").
 Runs (or reads, with --results) the three full-car scenarios, takes the energy audit (A1) of the
 four EM actuators over each scenario's power window (the cornering hold 3-7 s, the braking hold
 2.5-4.5 s, class C 2-12 s) and rescales its copper term to each K_m at a fixed force constant
-(vga_fmu.analysis.energy.bus_at: same current, R = (K_em / K_m)^2, every other term unchanged),
+(vga_fmu.energy.bus_at: same current, R = (K_em / K_m)^2, every other term unchanged),
 then finds the break-even K_m where the EM car's bus power equals the VGA car's. The bus limits
 the voltage (M2a): holding the largest corner's current I takes (R_em + 2 R_on + R_series) I, so
 below the K_m where that exceeds U_bus the EM actuator cannot hold the corner at all (marked in
@@ -28,8 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vga_fmu.analysis import energy
-from vga_fmu.analysis.io import save_figure_atomic, write_rows_csv
+from vga_fmu import energy
+from vga_fmu.files import save_figure_atomic, write_rows_csv
 from vga_fmu.parameters import default
 
 ROOT = Path(__file__).resolve().parents[1]

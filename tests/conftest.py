@@ -72,6 +72,7 @@ TIERS = {
     "test_install": "e2e",
     "test_junit_targets": "unit",
     "test_kinematics": "unit",
+    "test_layers": "unit",
     "test_layout": "fmu",
     "test_libcosim_exit": "fmu",
     "test_loops": "unit",

@@ -8,7 +8,7 @@ import pytest
 
 from fmuhost import FmuInstance
 from vga_fmu.actuator import Actuator
-from vga_fmu.analysis import energy
+from vga_fmu import energy
 from vga_fmu.converter import Converter
 from vga_fmu.coupling import Coupled
 from vga_fmu.kinematics import potential_energy

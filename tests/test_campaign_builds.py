@@ -122,7 +122,7 @@ def test_a_failed_build_names_the_fmu_folder_not_the_results(fmu_paths, tmp_path
 def test_a_missing_fmu_folder_is_said_in_one_line(fmu_paths, tmp_path, monkeypatch):
     import shutil
 
-    from vga_fmu.cosim import backends
+    from vga_fmu.cosim import locate
     from vga_fmu.fmi import build
 
     built = []
@@ -137,12 +137,12 @@ def test_a_missing_fmu_folder_is_said_in_one_line(fmu_paths, tmp_path, monkeypat
     monkeypatch.setattr(build, "build_all", fake_build_all)
     said: list = []
     typo = tmp_path / "fmsu"
-    backends.locate_fmus(_scenario(), typo, progress=said.append)
+    locate.locate_fmus(_scenario(), typo, progress=said.append)
     lines = [m for m in said if "does not exist" in m]
     assert len(lines) == 1 and str(typo) in lines[0] and "creating it" in lines[0], said
     assert built
     said.clear()
-    backends.locate_fmus(_scenario(), typo, progress=said.append)  # there now: nothing to say
+    locate.locate_fmus(_scenario(), typo, progress=said.append)  # there now: nothing to say
     assert not [m for m in said if "does not exist" in m]
 
 
@@ -165,7 +165,7 @@ def test_the_build_note_names_a_missing_setuptools(monkeypatch, tmp_path):
 
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "setuptools" else real(name, *a))
-    monkeypatch.setattr(cython_build, "_cache_root", lambda: tmp_path)  # nothing cached
+    monkeypatch.setattr(cython_build, "cache_root", lambda: tmp_path)  # nothing cached
     files, note = cython_build.compiled_files(progress=lambda _m: None)
     assert files == [] and "setuptools is not installed" in note and "pip install setuptools" in note, note
     assert "no C compiler" not in note

@@ -267,13 +267,13 @@ def test_junit_onto_a_folder_or_a_device_is_refused(fmu_paths, tmp_path, target)
 def test_a_full_disk_under_the_junit_is_one_message(tmp_path, monkeypatch, capsys):
     import argparse
 
-    import vga_fmu.analysis.io as io
+    import vga_fmu.files as files
     from vga_fmu.contract.cli import _cmd_check
 
     def full(path, data):
         raise OSError(28, "No space left on device", str(path))
 
-    monkeypatch.setattr(io, "write_bytes_atomic", full)
+    monkeypatch.setattr(files, "write_bytes_atomic", full)
     args = argparse.Namespace(fmus=[], contract=None, quick=True, reference=None, junit=str(tmp_path / "j.xml"),
                               verbose=False, timeout=10.0, fmu_timeout=60.0, sandbox=False)
     assert _cmd_check(args) == 2

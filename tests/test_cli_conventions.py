@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from vga_fmu.cli import main, make_parser
-from vga_fmu.cosim.cli import _log_once, rtf_text
+from vga_fmu.cosim.clitools import log_once as _log_once, rtf_text
 
 ROOT = Path(__file__).resolve().parent.parent
 SCEN = ROOT / "scenarios"

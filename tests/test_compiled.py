@@ -142,7 +142,7 @@ def test_compiled_files_say_why_not(monkeypatch, tmp_path):
     files, note = cython_build.compiled_files(progress=lambda _m: None)
     assert files == [] and "VGA_FMU_PURE_PYTHON is set" in note
     monkeypatch.delenv(compiled.ENV_PURE)
-    monkeypatch.setattr(cython_build, "_cython_version", lambda: None)  # as without Cython
+    monkeypatch.setattr(cython_build, "cython_version", lambda: None)  # as without Cython
     files, note = cython_build.compiled_files(progress=lambda _m: None)
     assert files == [] and "Cython is not installed" in note
 
@@ -151,7 +151,7 @@ def test_compiled_files_say_why_not(monkeypatch, tmp_path):
 def test_a_failing_compiler_is_a_note_not_a_failed_build(monkeypatch, tmp_path):
     pytest.importorskip("Cython")
     monkeypatch.delenv(compiled.ENV_PURE, raising=False)
-    monkeypatch.setattr(cython_build, "_cache_root", lambda: tmp_path / "cache")
+    monkeypatch.setattr(cython_build, "cache_root", lambda: tmp_path / "cache")
     monkeypatch.setenv("CC", "false")  # a C compiler that always fails
     monkeypatch.setenv("LDSHARED", "false")
     files, note = cython_build.compiled_files(progress=lambda _m: None)

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from vga_fmu.analysis import energy
+from vga_fmu import energy
 from vga_fmu.cosim import load_scenario, run_scenario
 from vga_fmu.parameters import Bus
 from vga_fmu.vehicle.em_actuator import EmActuatorParameters

@@ -262,7 +262,9 @@ def test_default_point_overrides_are_checked_before_anything_runs(tmp_path):
 
 def test_dask_without_workers_is_an_error_not_a_hang(tmp_path, monkeypatch):
     distributed = pytest.importorskip("distributed")
-    monkeypatch.setattr(S._DaskRunner, "WORKER_TIMEOUT", 1.0)
+    from vga_fmu.sweep.executors import DaskRunner
+
+    monkeypatch.setattr(DaskRunner, "WORKER_TIMEOUT", 1.0)
     with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=":0") as cluster:
         with pytest.raises(RuntimeError, match="no Dask worker joined"):
             S.run(kin_sweep(), tmp_path, dask=cluster.scheduler_address, progress=False)

@@ -177,6 +177,6 @@ def junit_xml(suites: Sequence[tuple[str, Sequence[CheckResult]]], seconds: floa
 def write_junit(path, suites: Sequence[tuple[str, Sequence[CheckResult]]], seconds: float | None = None) -> Path:
     """Write :func:`junit_xml` to ``path``, whole or not at all (the shared atomic write: a folder, device
     or FIFO at ``path`` and a full disk raise :class:`vga_fmu.files.OutputFileError` naming ``path``)."""
-    from .analysis.io import write_bytes_atomic
+    from .files import write_bytes_atomic
 
     return write_bytes_atomic(Path(path), junit_xml(suites, seconds))

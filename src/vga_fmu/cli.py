@@ -7,7 +7,7 @@ import sys
 
 
 def _cmd_build(args) -> int:
-    from .fmi.build import main as build_main
+    from .fmi.buildcli import main as build_main
 
     if args.standalone:
         from .fmi.standalone import main as standalone_main

@@ -17,15 +17,22 @@ sees the old file or the new one, never half of one. The target must be a
 regular file or not exist: a device node, a FIFO or a folder at the path is
 refused (a rename would replace ``/dev/null`` itself). A full disk, a quota or
 a read-only file system ends in one :class:`OutputFileError` naming the path;
-the temporary file is removed on every exit path.
+the temporary file is removed on every exit path. On it, the result files:
+JSON (:func:`write_json_atomic`), CSV tables (:func:`write_rows_csv`,
+:func:`write_structured_csv`, read back by :func:`read_csv`) and PNG figures
+(:func:`save_figure_atomic`).
 """
 
 from __future__ import annotations
 
 import contextlib
+import csv
 import errno
+import io
+import json
 import os
 import stat
+import sys
 import tempfile
 from pathlib import Path
 
@@ -218,3 +225,64 @@ def file_mode() -> int:
 def dir_mode() -> int:
     """The mode a new folder gets under the umask (0755 under umask 022), as ``mkdir`` would give it."""
     return 0o777 & ~umask()
+
+
+# --- result files: JSON, CSV tables and PNG figures, each written whole or not at all ------------------
+
+def write_json_atomic(path, obj, sort_keys: bool = True) -> Path:
+    """Write ``obj`` as indented JSON atomically."""
+    return write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=sort_keys, allow_nan=True) + "\n")
+
+
+def _cell(v) -> str:
+    """One CSV cell; floats as repr (round-trips exactly), numpy scalars as Python values."""
+    np = sys.modules.get("numpy")  # a numpy scalar exists only once numpy is imported
+    if np is not None and isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, bytes):
+        v = v.decode()
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    if v is None:
+        return ""
+    return str(v)
+
+
+def rows_to_csv(columns, rows) -> str:
+    """CSV text of ``rows`` (iterables of values) under the header ``columns``."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for row in rows:
+        w.writerow([_cell(v) for v in row])
+    return buf.getvalue()
+
+
+def write_rows_csv(path, columns, rows) -> Path:
+    """Write a CSV table (header + rows) atomically."""
+    return write_text_atomic(path, rows_to_csv(columns, rows))
+
+
+def write_structured_csv(path, arr) -> Path:
+    """Write a numpy structured array as CSV (one column per field) atomically."""
+    names = arr.dtype.names
+    return write_rows_csv(path, names, (tuple(r) for r in arr.tolist()))
+
+
+def read_csv(path, limit: int = MAX_TABLE_BYTES, what: str = "CSV table") -> list[dict]:
+    """The rows of a CSV file as dicts of strings; a regular file of at most ``limit`` bytes
+    (:class:`InputFileError` otherwise)."""
+    text = read_text(path, limit, what)
+    return list(csv.DictReader(io.StringIO(text, newline="")))
+
+
+def save_figure_atomic(fig, path, dpi: int = 120) -> Path:
+    """Save a matplotlib figure as PNG atomically and close it."""
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    return write_bytes_atomic(path, buf.getvalue())

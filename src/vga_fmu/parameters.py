@@ -510,7 +510,7 @@ def substep_count(h: float, dt: float, what: str = "dt") -> int:
     return n
 
 
-class _Group:
+class ParameterGroup:
     """Shared validation for the frozen parameter dataclasses below."""
 
     def __post_init__(self):
@@ -535,7 +535,7 @@ class _Group:
 
 
 @dataclass(frozen=True)
-class Geometry(_Group):
+class Geometry(ParameterGroup):
     """Actuator geometry, spring and nominal load (Table I)."""
 
     c_a: float = default("c_a")
@@ -567,7 +567,7 @@ class Geometry(_Group):
 
 
 @dataclass(frozen=True)
-class Motor(_Group):
+class Motor(ParameterGroup):
     """DC motor, reductor and arm inertia (Table II, (13), (14), (17)-(20))."""
 
     K: float = default("K")
@@ -585,7 +585,7 @@ class Motor(_Group):
 
 
 @dataclass(frozen=True)
-class Friction(_Group):
+class Friction(ParameterGroup):
     """LuGre friction parameters of motor and reductor (Table II, (21)-(23))."""
 
     s0: float = default("s0")
@@ -597,7 +597,7 @@ class Friction(_Group):
 
 
 @dataclass(frozen=True)
-class CurrentControl(_Group):
+class CurrentControl(ParameterGroup):
     """Current (moment) PI controller with R feed-forward (26)-(29)."""
 
     P_m: float = default("P_m")
@@ -618,7 +618,7 @@ class CurrentControl(_Group):
 
 
 @dataclass(frozen=True)
-class AngleControl(_Group):
+class AngleControl(ParameterGroup):
     """Angle lead-lag controller with integral action and anti-windup (30)."""
 
     P_a: float = default("P_a")
@@ -629,7 +629,7 @@ class AngleControl(_Group):
 
 
 @dataclass(frozen=True)
-class ForceControl(_Group):
+class ForceControl(ParameterGroup):
     """Force feed-forward (32), feedback (33) and bound (34)."""
 
     P_f: float = default("P_f")
@@ -641,7 +641,7 @@ class ForceControl(_Group):
 
 
 @dataclass(frozen=True)
-class Bus(_Group):
+class Bus(ParameterGroup):
     """The drive between an actuator's terminals and the DC bus: H-bridge losses (B1), bus current limit."""
 
     U_bus: float = default("U_bus")
@@ -654,7 +654,7 @@ class Bus(_Group):
 
 
 @dataclass(frozen=True)
-class Hold(_Group):
+class Hold(ParameterGroup):
     """The VGA's hold (H1): force band, steady-reference rate and resting arm speed."""
 
     F_hold: float = default("F_hold")

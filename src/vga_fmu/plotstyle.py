@@ -220,7 +220,7 @@ def _legend_over(fig, ax) -> bool:
 
 def save(fig, path, dpi: int = 110):
     """Write ``fig`` as PNG whole or not at all, with its :func:`axes_metadata`, and close it."""
-    from .analysis.io import write_bytes_atomic
+    from .files import write_bytes_atomic
     import io as _io
 
     import matplotlib.pyplot as plt

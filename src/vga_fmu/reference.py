@@ -482,7 +482,7 @@ def write_reference(fmu_path, out_dir) -> list[Path]:
     """Write ``<Model>_in.csv`` (if it has inputs), ``_ref.csv``, ``_ref.opt``, ``_README.md`` and a
     plot ``_ref.png`` for one FMU into ``out_dir``, each file whole or not at all. Raises
     :class:`ReferenceError`."""
-    from .analysis.io import write_bytes_atomic, write_text_atomic
+    from .files import write_bytes_atomic, write_text_atomic
 
     md = _model(fmu_path)
     model = md.modelName
@@ -523,7 +523,7 @@ def _plot(md, recipe: Recipe, inputs, result) -> bytes:
     import matplotlib.pyplot as plt
 
     from . import plotstyle as S
-    from .cosim.plots import MARKERS, _coinciding
+    from .cosim.plots import MARKERS, coinciding_series
 
     units = _units(md)
     series = [(inputs, n, "--", "input") for n in (inputs.dtype.names[1:] if inputs is not None else ())]
@@ -540,7 +540,7 @@ def _plot(md, recipe: Recipe, inputs, result) -> bytes:
     rows = -(-n // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(6.4 * cols, 3.3 * rows), squeeze=False)
     for ax, (unit, members) in zip(axes.flat, groups.items()):
-        same = _coinciding([m[0][m[1]] for m in members])
+        same = coinciding_series([m[0][m[1]] for m in members])
         every = max(1, len(result) // 14)
         for i, (data, name, style, kind) in enumerate(members):
             mark = dict(marker=MARKERS[i % len(MARKERS)], markevery=(i * every // len(members), every), ms=4.5,

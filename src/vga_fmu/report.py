@@ -6,7 +6,7 @@ summary table with units, the expectations with pass/fail where ``summary.json``
 plots embedded as base64 PNG (no file or network access when read: it opens offline in any
 browser) and the provenance: package version, git revision, per-step code path (compiled or pure
 Python), the FMUs' build ids (GUIDs), the scenario file and its overrides. It is written whole
-or not at all (:func:`vga_fmu.analysis.io.write_text_atomic`).
+or not at all (:func:`vga_fmu.files.write_text_atomic`).
 
 Entry points: :func:`write_run_report`, :func:`write_sweep_report`, :func:`write_paper_report`,
 :func:`write_report` (tells which from the folder) and the ``report`` subcommand
@@ -328,7 +328,7 @@ def _plots(folder: Path, names) -> list[str]:
 
 def write_run_report(folder) -> Path:
     """Write ``report.html`` of a run's result folder (``summary.json``, plots) and return it."""
-    from .analysis.io import write_text_atomic
+    from .files import write_text_atomic
 
     folder = Path(folder)
     s = _read_json(folder / "summary.json")
@@ -391,7 +391,7 @@ def write_sweep_report(folder, sweep=None, fmu_dir=None) -> Path:
     source, point function and scenario; without it the marker's sweep name is shown.
     ``fmu_dir``: the folder of the FMUs the points ran (default ``./fmus``), for their build ids.
     """
-    from .analysis.io import read_csv, write_text_atomic
+    from .files import read_csv, write_text_atomic
 
     folder = Path(folder)
     if not (folder / "sweep.csv").is_file():
@@ -452,7 +452,7 @@ def write_paper_report(folder, fmu_dir=None) -> Path:
 
     ``fmu_dir``: the folder of the FMUs the figures ran (default ``./fmus``), for their build ids
     and per-step code."""
-    from .analysis.io import write_text_atomic
+    from .files import write_text_atomic
 
     folder = Path(folder)
     s = _read_json(folder / "summary.json")

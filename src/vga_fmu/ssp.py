@@ -243,7 +243,7 @@ def export_ssp(scenario, out, *, overrides: dict | None = None, fmu_dir=None, bu
     SspExportError
         the scenario has parts without an SSP form (nothing written).
     """
-    from .cosim.backends import locate_fmus
+    from .cosim.locate import locate_fmus
     from .cosim.interface import contract_interface
     from .cosim.scenario import Scenario, load_scenario
     from .fmi.build import build_all, is_stale
@@ -527,12 +527,12 @@ def cmd_export_ssp(args) -> int:
     """``vga-fmu export-ssp SCENARIO -o system.ssp``; exit 0 written, 2 malformed or not exportable."""
     import sys
 
-    from .cosim.cli import _parse_sets
+    from .cosim.clitools import parse_sets
     from .cosim.scenario import ScenarioError
     from .files import OutputFileError
 
     try:
-        res = export_ssp(args.scenario, args.out, overrides=_parse_sets(args.set), fmu_dir=args.fmu_dir,
+        res = export_ssp(args.scenario, args.out, overrides=parse_sets(args.set), fmu_dir=args.fmu_dir,
                          progress=lambda msg: print(msg, file=sys.stderr))
     except (ScenarioError, SspExportError, OutputFileError) as e:
         print(e, file=sys.stderr)

@@ -5,7 +5,6 @@
 * :mod:`.power`: Fig. 11 from the master's scenario and the Fig. 12 power sweep;
 * :mod:`.plots`: PNGs on the paper's axes and units;
 * :mod:`.paper`: the ``vga-fmu paper`` command;
-* :mod:`.io`: whole-or-nothing CSV / JSON / PNG writers.
 
 Needs numpy and matplotlib (not bundled into the FMUs).
 """

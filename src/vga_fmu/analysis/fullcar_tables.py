@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import energy
+from .. import energy
 from .fullcar_runs import CORNERS, ROOT, ensure, hold_default
 
 DOC = ROOT / "docs" / "full-vehicle.md"
@@ -465,7 +465,7 @@ OPTIONAL = ("map", "map_text")
 
 def t_map_text(csv_path) -> str:
     """What the map says, in numbers of its sweep.csv."""
-    from .io import read_csv
+    from ..files import read_csv
     from ..sweep.report import power_names
 
     rows = read_csv(csv_path)
@@ -559,7 +559,7 @@ def main(argv=None) -> int:
         print(f"{a.doc}: {len(found)} tables equal the runs")
         return 0
     if new != text:
-        from .io import write_text_atomic
+        from ..files import write_text_atomic
 
         write_text_atomic(a.doc, new)
     print(f"{a.doc}: {len(found)} tables written from {results}")

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import figures as F
-from .io import write_json_atomic, write_structured_csv
+from ..files import write_json_atomic, write_structured_csv
 
 FIGURES = ("4", "5", "6", "7", "11", "12")
 

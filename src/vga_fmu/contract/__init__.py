@@ -7,7 +7,8 @@ an FMU of that ``modelName`` promises, whoever built it:
   declared min/max, start value and the start values a user may give it
   (``start_rule``), the inputs each output depends on directly (feedthrough),
   the capability flags, the default and the validated communication step;
-* the behaviour checks it must pass (:mod:`vga_fmu.contract.behaviour`);
+* the behaviour checks it must pass (:mod:`vga_fmu.contract.behaviour`; which of them apply:
+  :func:`checks_for`);
 * ``version`` ("MAJOR.MINOR") and ``interface_hash`` (SHA-256 of everything
   above), with the ``history`` of every published (version, hash) pair.
 
@@ -88,10 +89,33 @@ def _start_rule(row: dict):
     return rule  # "positive", "nonnegative" or "any"
 
 
+def checks_for(name: str, variables: list[dict], validated_step) -> list[str]:
+    """The behavioural checks that apply to a contract with these variables (in run order)."""
+    by = {v["name"]: v for v in variables}
+    ins = [v for v in variables if v["causality"] == "input"]
+    actuator = "F_ref" in by and by["F_ref"]["causality"] == "input" and "F_act" in by \
+        and by["F_act"]["causality"] == "output"
+    out = []
+    if actuator and "start_at_equilibrium" in by:
+        out.append("static_hold")
+    if actuator and "alpha" in by:  # the VGA: the paper's Fig. 11 case
+        out.append("fig11_tracking")
+    out.append("finite_outputs")
+    if "P_elec" in by and "E_elec" in by and "start_at_equilibrium" in by:  # P_elec: mean over the step
+        out.append("energy_balance")
+    if validated_step is not None:
+        out.append("step_warning")
+    if any(v["min"] is not None for v in ins):
+        out.append("input_range")
+    out += ["state_restore", "reset", "two_instances"]
+    if actuator and "alpha" in by:
+        out.append("step_cost")
+    return out
+
+
 def generate(name: str) -> dict:
     """The contract of contract FMU ``name``, from its slave class (without the version fields)."""
-    from ..fmi.build import slave_class
-    from .behaviour import checks_for
+    from ..fmi.models import slave_class
 
     cls = slave_class(name)
     variables = []
@@ -217,7 +241,7 @@ def main(argv=None) -> int:
             return 1
         changed = old is None or _text(contract) != _text(old)
         if args.write and changed:
-            from ..analysis.io import write_text_atomic
+            from ..files import write_text_atomic
 
             out_dir.mkdir(parents=True, exist_ok=True)
             write_text_atomic(path, _text(contract))

@@ -3,7 +3,7 @@
 Every check is one small function ``check(fmu, contract) -> list[CheckResult]``
 registered in :data:`CHECKS` with the bound it holds and why; a contract lists
 the checks that apply to it (``behaviour`` in its data, chosen by
-:func:`checks_for` when the contract is generated). The FMU is driven through
+:func:`vga_fmu.contract.checks_for` when the contract is generated). The FMU is driven through
 fmpy's ``FMU2Slave`` only (:mod:`vga_fmu.contract.host`), so a foreign
 implementation is checked by what it does.
 
@@ -21,7 +21,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..checks import CheckResult, format_value
-from .interface import _same
+from . import checks_for  # noqa: F401 - chosen with the contract's data; importable from here too
+from .interface import same_number
 from .host import DISCARD, ERROR, FATAL, OK, WARNING, Instance, run, status_name
 
 #: length of the generic runs [s] and number of steps before a state is saved
@@ -48,30 +49,6 @@ def check(name: str, bound: str, reason: str):
         CHECKS[name] = Check(name, fn, bound, reason)
         return fn
     return deco
-
-
-def checks_for(name: str, variables: list[dict], validated_step) -> list[str]:
-    """The behavioural checks that apply to a contract with these variables (in run order)."""
-    by = {v["name"]: v for v in variables}
-    ins = [v for v in variables if v["causality"] == "input"]
-    actuator = "F_ref" in by and by["F_ref"]["causality"] == "input" and "F_act" in by \
-        and by["F_act"]["causality"] == "output"
-    out = []
-    if actuator and "start_at_equilibrium" in by:
-        out.append("static_hold")
-    if actuator and "alpha" in by:  # the VGA: the paper's Fig. 11 case
-        out.append("fig11_tracking")
-    out.append("finite_outputs")
-    if "P_elec" in by and "E_elec" in by and "start_at_equilibrium" in by:  # P_elec: mean over the step
-        out.append("energy_balance")
-    if validated_step is not None:
-        out.append("step_warning")
-    if any(v["min"] is not None for v in ins):
-        out.append("input_range")
-    out += ["state_restore", "reset", "two_instances"]
-    if actuator and "alpha" in by:
-        out.append("step_cost")
-    return out
 
 
 # --- the drive signal and the runs ------------------------------------------------------------
@@ -205,7 +182,7 @@ def fig11_tracking(fmu, contract):
                        f"<= {FIG11_TRACKING_RMS:g} N", CHECKS["fig11_tracking"].reason if ok else
                        f"F_act misses F_ref by {rms:.4g} N RMS over t >= 0.1 s")]
     changed = [v["name"] for v in contract["variables"] if v["causality"] == "parameter"
-               and fmu.start(v["name"]) is not None and not _same(fmu.start(v["name"]), v["start"])]
+               and fmu.start(v["name"]) is not None and not same_number(fmu.start(v["name"]), v["start"])]
     if changed:
         res.append(CheckResult("behaviour.fig11_reference", "skip", message="re-parameterised ("
                                + ", ".join(changed) + "): the reference is for the default parameters"))
@@ -459,14 +436,14 @@ def trivial_fmu(fmi: int, n_in: int, n_out: int):
         from .host import FmuFile
 
         builder = "pythonfmu" if fmi == 2 else "pythonfmu3"
-        from ..fmi.build import _installed_builder  # never an FMU's bundled copy of pythonfmu
+        from ..fmi.build import installed_builder  # never an FMU's bundled copy of pythonfmu
 
         tmp = Path(tempfile.mkdtemp(prefix="vgafmu_trivial_"))
         atexit.register(shutil.rmtree, tmp, True)
         cls = f"Trivial{fmi}x{n_in}x{n_out}"  # a module name of its own (one interpreter, one sys.modules)
         script = tmp / f"_vga_fmu_{cls.lower()}.py"
         script.write_text(_TRIVIAL[fmi].format(cls=cls, n_in=max(1, n_in), n_out=n_out))
-        path = _installed_builder(builder).build_FMU(script, dest=tmp)
+        path = installed_builder(builder).build_FMU(script, dest=tmp)
         _trivial_fmus[key] = FmuFile(path)
     return _trivial_fmus[key]
 

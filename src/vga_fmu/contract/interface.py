@@ -50,7 +50,7 @@ def _num(x):
     return None if x is None else float(x)
 
 
-def _same(a: float, b: float) -> bool:
+def same_number(a: float, b: float) -> bool:
     """Equal to the 16 significant digits a model description may write (pythonfmu writes ``%.16g``)."""
     return a == b or abs(a - b) <= 1e-15 * abs(b)
 
@@ -60,7 +60,7 @@ def _start_allowed(value, rule, default):
     if rule is None:
         if isinstance(default, bool) or default is None:
             return None if value == default else f"start is {value!r}, the contract's is {default!r}"
-        return None if value is not None and _same(float(value), float(default)) else \
+        return None if value is not None and same_number(float(value), float(default)) else \
             f"start is {value!r}, the contract's is {default!r}"
     if value is None:
         return "no start value"
@@ -116,7 +116,8 @@ def check_variable(fmu, spec: dict) -> CheckResult:
     if diffs:
         return CheckResult(check, "fail", "differs", "as the contract", f"{name}: " + "; ".join(diffs))
     note = ""
-    if spec["causality"] == "parameter" and spec["start_rule"] is not None and not _same(fmu.start(name), spec["start"]):
+    if spec["causality"] == "parameter" and spec["start_rule"] is not None \
+            and not same_number(fmu.start(name), spec["start"]):
         note = f"re-parameterised: start {fmu.start(name)!r} (default {spec['start']!r})"
     return CheckResult(check, "pass", "as the contract", "", note)
 

@@ -296,7 +296,7 @@ class _Stop:
     signal handler inside an FMU's doStep would be caught there and turned
     into a fatal status. So while :func:`vga_fmu.cosim.run.run_scenario` opens,
     steps and closes the components, the handlers of ``vga-fmu run``
-    (:func:`vga_fmu.cosim.cli.on_signals`) only record the request here, and
+    (:func:`vga_fmu.cosim.clitools.on_signals`) only record the request here, and
     it is raised between two calls (two steps of :meth:`Master.run`).
     """
 

@@ -10,148 +10,11 @@ freed, no results written.
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 
-def _parse_sets(items, scenario: str = "overrides") -> dict:
-    """``--set key=value`` pairs; values are read as (safe) YAML (``false``, ``0.3``, ``{constant: 3}``).
-
-    A value that cannot be read raises :class:`ScenarioError` naming the scenario file and the key.
-    """
-    from .overrides import parse_sets
-    from .problems import ScenarioError
-
-    out, bad = parse_sets(items)
-    if bad:
-        raise ScenarioError([f"{scenario}: --set {key}: {msg}" for key, msg in bad])
-    return out
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised in the main thread so that it unwinds like Ctrl-C (every FMU freed)."""
-
-
-def on_signals(sigint: bool = True):
-    """Handle SIGTERM like Ctrl-C: raise :class:`Terminated` (``KeyboardInterrupt`` for SIGINT), deferred
-    to the next step while the master steps FMUs (:data:`vga_fmu.cosim.algorithm.STOP`).
-
-    Returns a function restoring the previous handlers.
-    """
-    import signal
-
-    from .algorithm import STOP
-
-    def on_term(signum, frame):
-        STOP.request(Terminated)
-
-    def on_int(signum, frame):
-        STOP.request(KeyboardInterrupt)
-
-    wanted = [(signal.SIGTERM, on_term)] + ([(signal.SIGINT, on_int)] if sigint else [])
-    old = []
-    try:
-        for sig, handler in wanted:
-            old.append((sig, signal.signal(sig, handler)))
-    except ValueError:  # not the main thread: no handlers
-        pass
-
-    def restore():
-        for sig, handler in old:
-            signal.signal(sig, handler)
-        STOP.pending = None
-
-    return restore
-
-
-def on_sigterm():
-    """SIGTERM handled like SIGINT (:func:`on_signals` for SIGTERM only); returns the restoring function."""
-    return on_signals(sigint=False)
-
-
-class _Progress:
-    """Progress on stderr for runs longer than a second (throttled).
-
-    Its clock starts at :meth:`start` (``run_scenario`` calls it when the master starts, after the
-    FMU build and loading, which are reported as their own stages); the ETA comes from the rate
-    measured since the first progress point (:class:`vga_fmu.progress.Eta`), none until meaningful.
-    """
-
-    def __init__(self, name: str, stop_time: float, stream=sys.stderr):
-        self.name, self.stop_time, self.stream = name, stop_time, stream
-        self.start()
-        self.tty = getattr(stream, "isatty", lambda: False)()
-
-    def start(self) -> None:
-        from ..progress import Eta
-
-        self.t0 = time.perf_counter()
-        self.last = 0.0
-        self.shown = False
-        self.eta = None
-        self._eta_cls = Eta
-
-    def __call__(self, k: int, n: int) -> None:
-        from ..progress import format_eta
-
-        if self.eta is None:
-            self.eta = self._eta_cls(n)
-        left = self.eta.update(k)
-        now = time.perf_counter() - self.t0
-        done = k >= n
-        if now < 1.0 or (not done and now - self.last < (0.25 if self.tty else 5.0)):
-            return
-        self.last = now
-        frac = k / n if n else 1.0
-        tail = "done" if done else format_eta(left)
-        msg = (f"run {self.name}: {100 * frac:5.1f} %  t = {frac * self.stop_time:.4g} s  "
-               f"(elapsed {now:.1f} s, {tail})")
-        if self.tty:
-            self.stream.write("\r" + msg + ("\n" if done else ""))
-        else:
-            self.stream.write(msg + "\n")
-        self.stream.flush()
-        self.shown = True
-
-
-def _log_once(code: bool = True):
-    """A ``log`` for run_scenario that prints each message to stderr, the per-step code line only the
-    first time it differs from the last one shown, or never (``code`` false: ``run`` prints it in its
-    summary), so that a command says it once."""
-    shown = [None]
-
-    def log(msg: str) -> None:
-        if msg.startswith("per-step code:"):
-            if msg == shown[0] or not code:
-                return
-            shown[0] = msg
-        print(msg, file=sys.stderr)
-    return log
-
-
-def rtf_text(rtf: float) -> str:
-    """The real-time factor with its direction, e.g. 'real-time factor 2.4 (simulated s per wall s)':
-    above 1 faster than real time."""
-    if rtf is None:
-        return "real-time factor not measured (no run time)"
-    return f"real-time factor {rtf:.2g} (simulated s per wall s)" if rtf < 10 else \
-        f"real-time factor {rtf:.0f} (simulated s per wall s)"
-
-
-def interruptible(command: str, job, note: str = "") -> int:
-    """``job()`` with SIGTERM handled like Ctrl-C (:func:`on_signals`): its exit status, or 143
-    (terminated) / 130 (interrupted) with a message ``vga-fmu COMMAND: ...; every FMU freed`` + note."""
-    restore = on_signals()
-    try:
-        return job()
-    except Terminated:
-        print(f"\nvga-fmu {command}: terminated (SIGTERM); every FMU freed{note}", file=sys.stderr)
-        return 143
-    except KeyboardInterrupt:
-        print(f"\nvga-fmu {command}: interrupted; every FMU freed{note}", file=sys.stderr)
-        return 130
-    finally:
-        restore()
+from .clitools import (Progress, Terminated, add_run_options, interruptible, log_once,  # noqa: F401 - here too
+                       on_signals, on_sigterm, parse_sets, rtf_text)
 
 
 def cmd_run(args) -> int:
@@ -164,7 +27,7 @@ def _run(args) -> int:
     from .outdir import OutputError, check_out_dir
 
     try:
-        overrides = _parse_sets(args.set, args.scenario)
+        overrides = parse_sets(args.set, args.scenario)
         sc = load_scenario(args.scenario, overrides=overrides, backend=args.backend)
     except ScenarioError as e:
         print(e, file=sys.stderr)
@@ -175,11 +38,11 @@ def _run(args) -> int:
     except OutputError as e:
         print(f"vga-fmu run: {args.scenario}: --out: {e}", file=sys.stderr)
         return 2
-    progress = None if args.quiet else _Progress(sc.name, sc.stop_time)
+    progress = None if args.quiet else Progress(sc.name, sc.stop_time)
     try:
         res = run_scenario(sc, backend=args.backend, out_dir=out, fmu_dir=args.fmu_dir,
                            plots=not args.no_plots, progress=progress,
-                           log=None if args.quiet else _log_once(code=False))
+                           log=None if args.quiet else log_once(code=False))
     except ScenarioError as e:
         print(e, file=sys.stderr)
         return 2
@@ -242,7 +105,7 @@ def _validate_one(path: str, args) -> int:
     from .algorithm import connection_delays, order_components
 
     try:
-        sc = load_scenario(path, overrides=_parse_sets(args.set, path), backend=args.backend)
+        sc = load_scenario(path, overrides=parse_sets(args.set, path), backend=args.backend)
     except ScenarioError as e:
         print(e, file=sys.stderr)
         return 2
@@ -320,10 +183,10 @@ def _build_plan() -> str:
     mods = ", ".join(cb.MODULES)
     if os.environ.get(cb.ENV_PURE, "") not in ("", "0"):
         return f"with the pure-Python per-step code ({cb.ENV_PURE} is set)"
-    version = cb._cython_version()
+    version = cb.cython_version()
     if version is None:
         return "with the pure-Python per-step code (Cython is not installed: pip install cython)"
-    if (cb._cache_root() / cb.cache_key() / cb.MANIFEST).is_file():
+    if (cb.cache_root() / cb.cache_key() / cb.MANIFEST).is_file():
         return f"with the per-step code compiled by Cython {version} (already compiled, cached)"
     if importlib.util.find_spec("setuptools") is None:
         return "with the pure-Python per-step code (the Cython compile needs setuptools: pip install setuptools)"
@@ -331,18 +194,6 @@ def _build_plan() -> str:
     if shutil.which(cc) is None:
         return f"with the pure-Python per-step code (no C compiler {cc!r} on PATH)"
     return f"compiling its per-step code ({mods}) with Cython {version} and {cc}"
-
-
-def add_run_options(p, set_help: str = "override, e.g. drive.friction=false, simulation.stop_time=0.4 "
-                                                  "(repeatable)", plots_help: str = "write no PNG plots") -> None:
-    """The options of a command that runs scenarios: --backend, --fmu-dir, --set, --no-plots, --quiet."""
-    p.add_argument("-b", "--backend", choices=("fmu", "direct"), default="fmu",
-                   help="fmu: the FMUs through fmpy (default); direct: the same classes in-process")
-    p.add_argument("--fmu-dir", default=None, help="folder of the contract FMUs (default: ./fmus)")
-    p.add_argument("-s", "--set", action="append", metavar="KEY=VALUE", help=set_help)
-    p.add_argument("--no-plots", action="store_true", help=plots_help)
-    p.add_argument("-q", "--quiet", action="store_true",
-                   help="no progress, build or per-step code lines: only the results")
 
 
 def add_parser(sub) -> None:

@@ -12,14 +12,14 @@ import math
 from pathlib import Path
 
 from . import interface as itf
-from .problems import _Problems
+from .problems import Problems
 from .signals import as_number, parse_signal
-from .spec import _NAME, SECTIONS, Component, Connection
-from .wirings import _dir_of
+from .spec import NAME_PATTERN, SECTIONS, Component, Connection
+from .wirings import dir_of
 from .yamlread import short
 
 
-def _components(doc, P, backend, file_dirs, base) -> dict:
+def parse_components(doc, P, backend, file_dirs, base) -> dict:
     raw = doc.get("components")
     if raw is None or raw == {}:
         P.add("components", "no components: name a wiring or list components")
@@ -31,7 +31,7 @@ def _components(doc, P, backend, file_dirs, base) -> dict:
     for cname, spec in raw.items():
         path = f"components.{cname}"
         P.broken.add(cname)  # until it is complete
-        if not isinstance(cname, str) or not _NAME.match(cname) or cname in SECTIONS or cname == "*":
+        if not isinstance(cname, str) or not NAME_PATTERN.match(cname) or cname in SECTIONS or cname == "*":
             P.add(path, "a component name is an identifier (letters, digits, '_'), not a section name")
             continue
         if not isinstance(spec, dict):
@@ -55,7 +55,7 @@ def _components(doc, P, backend, file_dirs, base) -> dict:
                 continue
             fpath = Path(model)
             if not fpath.is_absolute():
-                fpath = _dir_of(P, path, file_dirs, base) / fpath
+                fpath = dir_of(P, path, file_dirs, base) / fpath
             try:
                 iface = itf.fmu_interface(fpath)
             except ValueError as e:
@@ -90,17 +90,17 @@ def _components(doc, P, backend, file_dirs, base) -> dict:
             P.add(f"{path}.parameters", "must be a mapping of parameter name -> value")
             params = {}
         for pname, value in params.items():
-            v = _parameter_value(comp, pname, value, f"{path}.parameters.{pname}", P, initial=True)
+            v = parameter_value(comp, pname, value, f"{path}.parameters.{pname}", P, initial=True)
             if v is not None:
                 comp.parameters[pname] = v
         if comp.contract and len(comp.parameters) == len(params):
-            _check_contract_parameters(comp, f"{path}.parameters", P)
+            check_contract_parameters(comp, f"{path}.parameters", P)
         comps[cname] = comp
         P.broken.discard(cname)
     return comps
 
 
-def _fmi_key(comp: Component, value, path, P: _Problems) -> None:
+def _fmi_key(comp: Component, value, path, P: Problems) -> None:
     """``fmi: 2`` or ``fmi: 3``: which build of a contract component runs (docs/scenarios.md)."""
     if isinstance(value, bool) or value not in (2, 3):
         P.add(path, f"must be 2 (FMI 2.0, fmus/) or 3 (FMI 3.0, fmus/fmi3/), got {short(value)}")
@@ -111,10 +111,10 @@ def _fmi_key(comp: Component, value, path, P: _Problems) -> None:
         comp.fmi = value
 
 
-def _parameter_value(comp: Component, pname, value, path, P: _Problems, initial: bool):
+def parameter_value(comp: Component, pname, value, path, P: Problems, initial: bool):
     v = comp.interface.variables.get(pname)
     if v is None:
-        P.add(path, f"{comp.model} has no variable {short(pname)}" + _suggest(pname, comp, "parameter"))
+        P.add(path, f"{comp.model} has no variable {short(pname)}" + suggest(pname, comp, "parameter"))
         return None
     if v.causality != "parameter":
         P.add(path, f"{pname} is a {v.causality}, not a parameter (wrong causality)")
@@ -150,7 +150,7 @@ def _parameter_value(comp: Component, pname, value, path, P: _Problems, initial:
     return None
 
 
-def _check_contract_parameters(comp: Component, path, P: _Problems):
+def check_contract_parameters(comp: Component, path, P: Problems):
     """Build the library model from the parameters (relations such as l_a < l), nothing loaded."""
     from ..fmi.build import slave_class
 
@@ -163,7 +163,7 @@ def _check_contract_parameters(comp: Component, path, P: _Problems):
         P.add(path, f"{comp.model} refuses these parameters: {e}")
 
 
-def _suggest(name, comp: Component, causality: str) -> str:
+def suggest(name, comp: Component, causality: str) -> str:
     names = tuple(v.name for v in comp.interface.variables.values() if v.causality == causality)
     return _suggest_among(str(name)[:200], names)
 
@@ -177,7 +177,7 @@ def _suggest_among(name: str, names: tuple) -> str:
     return f" (did you mean {short(close[0])}?)" if close else ""
 
 
-def _ref(ref, path, P: _Problems, comps, want: tuple[str, ...] | None):
+def parse_ref(ref, path, P: Problems, comps, want: tuple[str, ...] | None):
     """(component, Variable) for 'component.variable', or None with a problem."""
     if not isinstance(ref, str) or "." not in ref:
         P.add(path, f"must be 'component.variable', got {short(ref)}")
@@ -191,7 +191,7 @@ def _ref(ref, path, P: _Problems, comps, want: tuple[str, ...] | None):
     v = comp.interface.variables.get(vname)
     if v is None:
         P.add(path, f"{comp.model} has no variable {short(vname)}"
-              + _suggest(vname, comp, want[0] if want else "output"))
+              + suggest(vname, comp, want[0] if want else "output"))
         return None
     if want is not None and v.causality not in want:
         P.add(path, f"{ref} is a{'n' if v.causality[0] in 'aeio' else ''} {v.causality}, "
@@ -200,7 +200,7 @@ def _ref(ref, path, P: _Problems, comps, want: tuple[str, ...] | None):
     return comp, v
 
 
-def _connections(doc, P: _Problems, comps, claimed: set) -> tuple[list, dict]:
+def parse_connections(doc, P: Problems, comps, claimed: set) -> tuple[list, dict]:
     from .problems import Grouped
 
     P = Grouped(P, "connections")  # a problem shared by many connections: once, with a count
@@ -230,8 +230,8 @@ def _connections_grouped(doc, P, comps, claimed: set) -> tuple[list, dict]:
             P.add(path, f"must be {{from: component.output, to: component.input}} or "
                         f"[component.output, component.input], got {short(c)}", file=file)
             continue
-        ra = _ref(a, pa, P, comps, ("output",))
-        rb = _ref(b, pb, P, comps, ("input",))
+        ra = parse_ref(a, pa, P, comps, ("output",))
+        rb = parse_ref(b, pb, P, comps, ("input",))
         if rb is not None:
             claimed.add((rb[0].name, rb[1].name))  # reported here if wrong, not again as unconnected
         if ra is None or rb is None:
@@ -258,7 +258,7 @@ def _connections_grouped(doc, P, comps, claimed: set) -> tuple[list, dict]:
     return conns, fed
 
 
-def _inputs(raw, where, P: _Problems, comps, base, fed_by_connection, claimed=None, dir_for=None) -> dict:
+def parse_inputs(raw, where, P: Problems, comps, base, fed_by_connection, claimed=None, dir_for=None) -> dict:
     """The signals of ``raw`` (component.input -> signal); relative table files are read from
     ``dir_for(key path)`` (the folder of the file that names them), else from ``base``."""
     out = {}
@@ -269,7 +269,7 @@ def _inputs(raw, where, P: _Problems, comps, base, fed_by_connection, claimed=No
         return out
     for ref, spec in raw.items():
         path = f"{where}.{ref}"
-        r = _ref(ref, path, P, comps, ("input",))
+        r = parse_ref(ref, path, P, comps, ("input",))
         if r is None:
             continue
         comp, v = r
@@ -295,7 +295,7 @@ def _inputs(raw, where, P: _Problems, comps, base, fed_by_connection, claimed=No
     return out
 
 
-def _check_all_fed(comps, claimed, P: _Problems):
+def check_all_fed(comps, claimed, P: Problems):
     for comp in comps.values():
         for v in comp.interface.of("input"):
             key = (comp.name, v.name)

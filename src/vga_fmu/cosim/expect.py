@@ -29,7 +29,7 @@ import math
 from dataclasses import dataclass
 
 from ..checks import CheckResult, format_value
-from .problems import _num, _Problems
+from .problems import checked_number, Problems
 from .yamlread import short
 
 #: the bound keys of an expectation, and its optional text
@@ -88,14 +88,14 @@ class Expectation:
         return {k: getattr(self, k) for k in ("metric",) + KEYS if getattr(self, k) not in (None, "")}
 
 
-def parse(doc: dict, P: _Problems, summary_names) -> list[Expectation]:
+def parse(doc: dict, P: Problems, summary_names) -> list[Expectation]:
     """The ``expect`` section of a scenario mapping, checked; problems go to ``P``.
 
     Parameters
     ----------
     doc : dict
         The merged scenario mapping.
-    P : _Problems
+    P : Problems
         Where each problem is reported (file, ``expect.<metric>.<key>``, what is wrong).
     summary_names : iterable of str
         The metric names the scenario's ``summary`` defines (valid or not: a metric
@@ -129,7 +129,7 @@ def parse(doc: dict, P: _Problems, summary_names) -> list[Expectation]:
         b = {}
         for k in BOUNDS:
             if k in spec:
-                v = _num(spec[k], f"{path}.{k}", P)
+                v = checked_number(spec[k], f"{path}.{k}", P)
                 if v is None:
                     ok = False
                 b[k] = v

@@ -11,7 +11,7 @@ an energy output: exact where sampling a power output at the communication
 points is not).
 ``energy_split`` (of ``{sum: [actuator.E_bus, ...]}``) is the energy audit
 (A1) of those actuators over the window, a dict of terms with the residual and
-its closure (:func:`vga_fmu.analysis.energy.split`).
+its closure (:func:`vga_fmu.energy.split`).
 ``rms_wk`` is the RMS over ``from <= t < to`` of the signal weighted by ISO
 2631-1 Wk (:mod:`vga_fmu.vehicle.comfort`), the filter run over the whole record from
 t = 0. ``divide_by`` divides the result by a number or by an expression of
@@ -49,7 +49,7 @@ def compute(scenario, data: np.ndarray) -> tuple[dict, dict]:
         if xs.size == 0:
             v = float("nan")
         elif m.kind == "energy_split":
-            from ..analysis.energy import split
+            from ..energy import split
 
             v = split(data, [r.split(".", 1)[0] for r in (terms or (m.a,))], sel)
         elif m.kind == "rms_wk":

@@ -7,7 +7,7 @@ scenario file and the key it changed, with ``(value set by override '...')``.
 from __future__ import annotations
 
 from . import interface as itf
-from .problems import _Problems
+from .problems import Problems
 from .yamlread import YamlProblem, loads, short
 
 
@@ -31,7 +31,7 @@ def parse_sets(items) -> tuple[dict, list[tuple[str, str]]]:
     return out, bad
 
 
-def apply_overrides(doc: dict, overrides: dict, P: _Problems) -> None:
+def apply_overrides(doc: dict, overrides: dict, P: Problems) -> None:
     """Apply ``overrides`` to the merged scenario mapping in place (see :func:`load_scenario`)."""
     comps = doc.get("components") if isinstance(doc.get("components"), dict) else {}
     for key, value in overrides.items():
@@ -53,7 +53,7 @@ def apply_overrides(doc: dict, overrides: dict, P: _Problems) -> None:
                     c["fmi"] = value
                     P.override_at(f"components.{n}.fmi", key)
         elif head == "*":
-            hits = [n for n, c in comps.items() if isinstance(c, dict) and _has_parameter(c, rest)]
+            hits = [n for n, c in comps.items() if isinstance(c, dict) and has_parameter(c, rest)]
             if not hits:
                 P.add(where, f"no component has a parameter {short(rest)}")
             for n in hits:
@@ -82,7 +82,7 @@ def apply_overrides(doc: dict, overrides: dict, P: _Problems) -> None:
                          "'*', 'inputs', 'simulation', 'record'")
 
 
-def _has_parameter(spec: dict, pname: str) -> bool:
+def has_parameter(spec: dict, pname: str) -> bool:
     model = spec.get("fmu")
     if not isinstance(model, str) or not itf.is_contract(model):
         return False

@@ -144,7 +144,7 @@ def _bars(scenario, ax, data, panel) -> None:
     ax.grid(True, axis="y", alpha=0.3)
 
 
-def _coinciding(series) -> set[int]:
+def coinciding_series(series) -> set[int]:
     """Indices of the series that lie within 1 % of the panel's range of another series."""
     finite = [np.asarray(v, dtype=float) for v in series]
     lo = min((float(np.nanmin(v)) for v in finite if v.size), default=0.0)
@@ -220,7 +220,7 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
         label_sets = set()
         for ax, panel in zip(axes.flat, panels):
             if panel.get("bars") == "energy_split":  # stacked audit terms over the run, one bar per label
-                from ..analysis.energy import plot_splits, split
+                from ..energy import plot_splits, split
 
                 groups: dict = {}
                 for i, y in enumerate(panel["y"]):
@@ -244,7 +244,7 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
                 if len(x):
                     ax.set_xlim(x[0], x[-1])
             else:
-                same = _coinciding(series)
+                same = coinciding_series(series)
                 every = max(1, len(x) // 14)
                 for i, (y, s, lb) in enumerate(zip(panel["y"], series, labels)):
                     mark = {}

@@ -5,15 +5,15 @@ from __future__ import annotations
 
 import math
 
-from .problems import _Problems
+from .problems import Problems
 from .yamlread import short
 
 #: a panel's view keys (vga_fmu.cosim.plots): what it shows, over which window, below which floor
-_PANEL_VIEW = ("show", "window", "floor", "from", "fmax", "segment", "yscale")
+PANEL_VIEW = ("show", "window", "floor", "from", "fmax", "segment", "yscale")
 _SHOWS = ("time", "psd", "running_rms", "running_wk_rms")
 
 
-def _panel_view(panel: dict, pp: str, P: _Problems) -> dict | None:
+def panel_view(panel: dict, pp: str, P: Problems) -> dict | None:
     """The checked view keys of one panel (None: a problem was added)."""
     view, ok = {}, True
     show = panel.get("show", "time")

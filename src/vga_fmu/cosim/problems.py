@@ -1,7 +1,7 @@
 """Collecting a scenario's problems: one line each, naming the file, the key path and what is wrong.
 
 A key may come from the scenario file, from a wiring file it names, or from an
-override; :class:`_Problems` tracks which file gave each key (the longest
+override; :class:`Problems` tracks which file gave each key (the longest
 recorded key-path prefix wins), so that a message names the file the user
 has to edit.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from .signals import as_number
-from .spec import _GRID_TOL
+from .spec import GRID_TOL
 from .yamlread import short
 
 
@@ -33,7 +33,7 @@ class ScenarioError(ProblemsError):
     what = " in the scenario:"
 
 
-class _Problems:
+class Problems:
     def __init__(self, default_file: str):
         self.default_file = default_file
         self.items: list[str] = []
@@ -86,14 +86,14 @@ class Grouped:
     Entries with the same problem (the same message from the same file: a target that does not
     exist, an input already fed) are reported once, at the first entry, with how many more have it
     and the first few of them; after :data:`MAX_GROUPS` distinct problems the rest are counted in one
-    line. Stands in for :class:`_Problems` (``add``; other attributes pass through) until
+    line. Stands in for :class:`Problems` (``add``; other attributes pass through) until
     :meth:`flush`.
     """
 
     MAX_GROUPS = 20
     SHOWN = 3
 
-    def __init__(self, P: _Problems, label: str):
+    def __init__(self, P: Problems, label: str):
         self.P, self.label = P, label
         self.groups: dict = {}  # (file, msg) -> paths
 
@@ -125,7 +125,7 @@ class Grouped:
         self.groups = {}
 
 
-def _num(value, path, P: _Problems, positive=False) -> float | None:
+def checked_number(value, path, P: Problems, positive=False) -> float | None:
     v = as_number(value)
     if v is None:
         P.add(path, f"must be a number, got {short(value)}")
@@ -139,16 +139,16 @@ def _num(value, path, P: _Problems, positive=False) -> float | None:
     return v
 
 
-def _multiple(a: float, b: float) -> int | None:
+def integer_ratio(a: float, b: float) -> int | None:
     """a / b if it is an integer (within a relative 1e-9), else None."""
     q = a / b
     if not math.isfinite(q):
         return None
     n = round(q)
-    return int(n) if n >= 1 and abs(q - n) <= _GRID_TOL * max(1.0, q) else None
+    return int(n) if n >= 1 and abs(q - n) <= GRID_TOL * max(1.0, q) else None
 
 
-def _unknown_keys(doc: dict, allowed, path: str, P: _Problems, what: str):
+def unknown_keys(doc: dict, allowed, path: str, P: Problems, what: str):
     for k in doc:
         if k not in allowed:
             k = str(k)[:80]

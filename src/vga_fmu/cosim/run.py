@@ -22,10 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.io import dir_mode
+from ..files import dir_mode
 
 from .algorithm import STOP, Master, connection_delays
-from .backends import CosimError, clean_stale_extractions, locate_fmus, make_component
+from .backends import CosimError, clean_stale_extractions
+from .locate import locate_fmus, make_component
 from .manipulators import ParameterEvents, sample_inputs
 from .expect import as_records, evaluate
 from .metrics import compute

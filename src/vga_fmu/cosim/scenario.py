@@ -21,7 +21,7 @@ run from. The work is split by concern:
 * :mod:`.overrides`: ``--set`` and the overrides of :func:`load_scenario`;
 * :mod:`.spec`: the :class:`Scenario` data and the schema's names.
 
-Everything these define that this module offered before is importable from here.
+The public names in ``__all__`` are importable from here as before the split.
 """
 
 from __future__ import annotations
@@ -30,29 +30,22 @@ import copy
 from pathlib import Path
 
 from .algorithm import order_components
-from .components import (_check_all_fed, _check_contract_parameters, _components, _connections, _inputs,
-                         _parameter_value, _ref, _suggest)
+from .components import check_all_fed, parse_components, parse_connections, parse_inputs
 from .expect import parse as _expectations
-from .overrides import _has_parameter, apply_overrides, parse_sets
-from .problems import ProblemsError, ScenarioError, _multiple, _num, _Problems, _unknown_keys
-from .sections import (_divisor, _events, _metrics, _plots, _record, _resources, _simulation, memory_budget,
-                       memory_estimate)
+from .overrides import apply_overrides, parse_sets
+from .problems import Problems, ProblemsError, ScenarioError
+from .sections import (check_resources, memory_budget, memory_estimate, parse_events, parse_metrics, parse_plots,
+                       parse_record, parse_simulation)
 from .signals import Signal, as_number, parse_signal
-from .spec import (_GRID_TOL, _NAME, _SCENARIO_NAME, ALGORITHMS, BACKENDS, METRIC_OPTIONS, METRICS, SECTIONS,
-                   WIRING_DIR, WIRING_SECTIONS, Component, Connection, Event, Metric, Plot, Scenario,
-                   plain_name)
-from .wirings import _dir_of, _merge_wiring, _read_yaml, builtin_wirings, is_builtin, resolve_wiring
+from .spec import (ALGORITHMS, BACKENDS, METRIC_OPTIONS, METRICS, SECTIONS, WIRING_DIR, WIRING_SECTIONS, Component,
+                   Connection, Event, Metric, Plot, Scenario, plain_name)
+from .wirings import builtin_wirings, dir_of, is_builtin, merge_wiring, read_wiring_yaml, resolve_wiring
 from .yamlread import short
 
 __all__ = ["load_scenario", "Scenario", "ScenarioError", "ProblemsError", "Component", "Connection", "Event",
            "Metric", "Plot", "apply_overrides", "parse_sets", "resolve_wiring", "builtin_wirings",
            "WIRING_DIR", "ALGORITHMS", "BACKENDS", "METRICS", "METRIC_OPTIONS", "SECTIONS", "WIRING_SECTIONS",
            "plain_name", "memory_budget", "memory_estimate", "Signal", "as_number", "parse_signal"]
-# the helpers the module held before the split, for code that imported them from here
-_COMPAT = (_check_all_fed, _check_contract_parameters, _components, _connections, _inputs, _parameter_value,
-           _ref, _suggest, _has_parameter, _multiple, _num, _Problems, _unknown_keys, _divisor, _events,
-           _metrics, _plots, _record, _simulation, _GRID_TOL, _NAME, _SCENARIO_NAME, _dir_of, _merge_wiring,
-           _read_yaml)
 
 
 def load_scenario(source, overrides: dict | None = None, backend: str = "fmu",
@@ -82,13 +75,13 @@ def load_scenario(source, overrides: dict | None = None, backend: str = "fmu",
     if isinstance(source, (str, Path)):
         path = Path(source)
         fname = str(path)
-        P = _Problems(fname)
-        doc = _read_yaml(path, P, "(document)")
+        P = Problems(fname)
+        doc = read_wiring_yaml(path, P, "(document)")
         base = path.resolve().parent
         default_name = path.stem
     else:
         fname = "<scenario>"
-        P = _Problems(fname)
+        P = Problems(fname)
         doc = copy.deepcopy(source) if isinstance(source, dict) else None
         if doc is None:
             P.add("(document)", "a scenario must be a mapping")
@@ -114,9 +107,9 @@ def load_scenario(source, overrides: dict | None = None, backend: str = "fmu",
                 P.add("wiring", f"no wiring {short(ref)}: not a built-in wiring "
                                 f"({', '.join(builtin_wirings())}) and no file {wpath}")
             else:
-                wdoc = _read_yaml(wpath, P, "(document)")
+                wdoc = read_wiring_yaml(wpath, P, "(document)")
                 if wdoc is not None:
-                    doc = _merge_wiring(doc, wdoc, str(wpath), P, builtin=is_builtin(wpath))
+                    doc = merge_wiring(doc, wdoc, str(wpath), P, builtin=is_builtin(wpath))
                     file_dirs.setdefault(str(wpath), wpath.resolve().parent)
         if wdoc is None:  # without its wiring every reference to a component would be a follow-on problem
             raise ScenarioError(P.items)
@@ -142,7 +135,7 @@ def load_scenario(source, overrides: dict | None = None, backend: str = "fmu",
     return sc
 
 
-def _validate(doc, P: _Problems, fname, base, default_name, backend, file_dirs) -> Scenario:
+def _validate(doc, P: Problems, fname, base, default_name, backend, file_dirs) -> Scenario:
     if "name" in doc:
         name = doc["name"]
         if not plain_name(name):
@@ -156,26 +149,26 @@ def _validate(doc, P: _Problems, fname, base, default_name, backend, file_dirs) 
         P.add("description", "must be text")
         description = ""
 
-    comps = _components(doc, P, backend, file_dirs, base)
-    sim = _simulation(doc, P, comps)
+    comps = parse_components(doc, P, backend, file_dirs, base)
+    sim = parse_simulation(doc, P, comps)
     claimed: set = set()  # inputs a connection or a signal is meant for (valid or not)
     n0 = len(P)
-    conns, fed = _connections(doc, P, comps, claimed)
-    inputs = _inputs(doc.get("inputs"), "inputs", P, comps, base, fed_by_connection=fed, claimed=claimed,
-                     dir_for=lambda path: _dir_of(P, path, file_dirs, base))
+    conns, fed = parse_connections(doc, P, comps, claimed)
+    inputs = parse_inputs(doc.get("inputs"), "inputs", P, comps, base, fed_by_connection=fed, claimed=claimed,
+                     dir_for=lambda path: dir_of(P, path, file_dirs, base))
     if len(P) == n0 and not P.broken:  # else an input may be unfed only because of a problem reported
-        _check_all_fed(comps, claimed, P)
+        check_all_fed(comps, claimed, P)
     stop, step, algorithm = sim
     if algorithm == "gauss-seidel" and not P.items:
         try:
             order_components(comps, conns)
         except ValueError as e:
             P.add("connections", str(e))
-    rec_interval, record = _record(doc, P, comps, inputs, step, stop)
-    _resources(P, stop, step, rec_interval, record, inputs)
-    events = _events(doc, P, comps, inputs, step, stop, base)
-    metrics = _metrics(doc, P, record, stop, comps=comps, dt=rec_interval * step)
-    plots = _plots(doc, P, record)
+    rec_interval, record = parse_record(doc, P, comps, inputs, step, stop)
+    check_resources(P, stop, step, rec_interval, record, inputs)
+    events = parse_events(doc, P, comps, inputs, step, stop, base)
+    metrics = parse_metrics(doc, P, record, stop, comps=comps, dt=rec_interval * step)
+    plots = parse_plots(doc, P, record)
     summary_names = list(doc["summary"]) if isinstance(doc.get("summary"), dict) else []
     expectations = _expectations(doc, P, summary_names)
     if P.items:

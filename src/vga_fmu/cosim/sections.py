@@ -12,11 +12,11 @@ import math
 import os
 import re
 
-from .components import _check_contract_parameters, _inputs, _parameter_value, _ref
-from .plotspec import _PANEL_VIEW, _panel_view
-from .problems import _multiple, _num, _Problems, _unknown_keys
+from .components import check_contract_parameters, parse_inputs, parameter_value, parse_ref
+from .plotspec import PANEL_VIEW, panel_view
+from .problems import integer_ratio, checked_number, Problems, unknown_keys
 from .signals import as_number
-from .spec import _GRID_TOL, ALGORITHMS, METRIC_OPTIONS, METRICS, Component, Event, Metric, Plot
+from .spec import GRID_TOL, ALGORITHMS, METRIC_OPTIONS, METRICS, Component, Event, Metric, Plot
 from .yamlread import short
 
 #: most communication steps a run may take (the grid and every input signal are sampled whole)
@@ -56,7 +56,7 @@ def _bytes(n: float) -> str:
     return f"{n:.3g} EiB"
 
 
-def _resources(P: _Problems, stop, step, rec_interval, record, inputs):
+def check_resources(P: Problems, stop, step, rec_interval, record, inputs):
     """Refuse a run that would not fit in memory (checked after the record is known)."""
     if not P.time_ok:
         return
@@ -72,17 +72,18 @@ def _resources(P: _Problems, stop, step, rec_interval, record, inputs):
                             f"or record.interval")
 
 
-def _simulation(doc, P: _Problems, comps):
+def parse_simulation(doc, P: Problems, comps):
     sim = doc.get("simulation")
     if not isinstance(sim, dict):
         P.add("simulation", "missing or not a mapping: needs stop_time and step")
         P.time_ok = False
         return 1.0, 1.0, "gauss-seidel"
-    _unknown_keys(sim, ("stop_time", "step", "algorithm"), "simulation", P, "simulation section")
-    stop = _num(sim.get("stop_time"), "simulation.stop_time", P, positive=True) if "stop_time" in sim else None
+    unknown_keys(sim, ("stop_time", "step", "algorithm"), "simulation", P, "simulation section")
+    stop = checked_number(sim.get("stop_time"), "simulation.stop_time", P, positive=True) \
+        if "stop_time" in sim else None
     if "stop_time" not in sim:
         P.add("simulation.stop_time", "missing")
-    step = _num(sim.get("step"), "simulation.step", P, positive=True) if "step" in sim else None
+    step = checked_number(sim.get("step"), "simulation.step", P, positive=True) if "step" in sim else None
     if "step" not in sim:
         P.add("simulation.step", "missing (the base communication step, s)")
     algorithm = sim.get("algorithm", "gauss-seidel")
@@ -100,34 +101,34 @@ def _simulation(doc, P: _Problems, comps):
         elif step > stop:
             P.time_ok = False
             P.add("simulation.step", f"step {step:g} s is longer than the stop time {stop:g} s")
-        elif _multiple(stop, step) is None:
+        elif integer_ratio(stop, step) is None:
             P.time_ok = False
             P.add("simulation.step", f"step {step:g} s does not divide the stop time {stop:g} s "
                                      f"({stop:g} / {step:g} = {stop / step:.6g})")
         else:
             for comp in comps.values():
                 h = comp.step_multiple * step
-                if comp.step_multiple > 1 and _multiple(stop, h) is None:
+                if comp.step_multiple > 1 and integer_ratio(stop, h) is None:
                     P.add(f"components.{comp.name}.step_multiple",
                           f"its step {comp.step_multiple} x {step:g} s = {h:g} s does not divide the stop "
                           f"time {stop:g} s")
     return (stop or 1.0), (step or 1.0), algorithm
 
 
-def _record(doc, P: _Problems, comps, inputs, step, stop):
+def parse_record(doc, P: Problems, comps, inputs, step, stop):
     rec = doc.get("record", {}) or {}
     if not isinstance(rec, dict):
         P.add("record", "must be a mapping with 'interval' and 'variables'")
         rec = {}
-    _unknown_keys(rec, ("interval", "variables"), "record", P, "record section")
+    unknown_keys(rec, ("interval", "variables"), "record", P, "record section")
     k = 1
     if "interval" in rec:
-        iv = _num(rec["interval"], "record.interval", P, positive=True)
+        iv = checked_number(rec["interval"], "record.interval", P, positive=True)
         if iv is not None and P.time_ok:
-            m = _multiple(iv, step)
+            m = integer_ratio(iv, step)
             if m is None:
                 P.add("record.interval", f"interval {iv:g} s is not a whole multiple of the step {step:g} s")
-            elif _multiple(stop, iv) is None:
+            elif integer_ratio(stop, iv) is None:
                 P.add("record.interval", f"interval {iv:g} s does not divide the stop time {stop:g} s")
             else:
                 k = m
@@ -143,7 +144,7 @@ def _record(doc, P: _Problems, comps, inputs, step, stop):
     out, seen = [], set()
     for i, ref in enumerate(names):
         path = f"record.variables[{i}]"
-        r = _ref(ref, path, P, comps, ("output", "input"))
+        r = parse_ref(ref, path, P, comps, ("output", "input"))
         if r is None:
             P.bad_records.add(ref)
             continue
@@ -158,7 +159,7 @@ def _record(doc, P: _Problems, comps, inputs, step, stop):
     return k, out
 
 
-def _events(doc, P: _Problems, comps, inputs, step, stop, base) -> list:
+def parse_events(doc, P: Problems, comps, inputs, step, stop, base) -> list:
     raw = doc.get("events", []) or []
     if not isinstance(raw, list):
         P.add("events", "must be a list of {time: ..., set: {...}, inputs: {...}}")
@@ -169,11 +170,11 @@ def _events(doc, P: _Problems, comps, inputs, step, stop, base) -> list:
         if not isinstance(e, dict):
             P.add(path, "must be a mapping with 'time' and 'set' and/or 'inputs'")
             continue
-        _unknown_keys(e, ("time", "set", "inputs"), path, P, "event")
+        unknown_keys(e, ("time", "set", "inputs"), path, P, "event")
         if "time" not in e:
             P.add(path, "missing 'time'")
             continue
-        t = _num(e["time"], f"{path}.time", P)
+        t = checked_number(e["time"], f"{path}.time", P)
         if t is None:
             continue
         if not P.time_ok:
@@ -182,7 +183,7 @@ def _events(doc, P: _Problems, comps, inputs, step, stop, base) -> list:
             P.add(f"{path}.time", f"{t:g} s is outside the run [0, {stop:g}) s")
             continue
         k = round(t / step)
-        if abs(t / step - k) > _GRID_TOL * max(1.0, t / step):
+        if abs(t / step - k) > GRID_TOL * max(1.0, t / step):
             P.add(f"{path}.time", f"{t:g} s is not on the communication grid (a multiple of {step:g} s)")
             continue
         ev = Event(time=t, step=int(k))
@@ -203,15 +204,15 @@ def _events(doc, P: _Problems, comps, inputs, step, stop, base) -> list:
             if comp is None:
                 P.add(sp, f"unknown component {short(cname)} (components: {', '.join(comps)})")
                 continue
-            v = _parameter_value(comp, pname, value, sp, P, initial=False)
+            v = parameter_value(comp, pname, value, sp, P, initial=False)
             if v is not None:
                 if comp.contract:
                     trial = Component(comp.name, comp.model, comp.interface, {**comp.parameters, pname: v})
-                    _check_contract_parameters(trial, sp, P)
+                    check_contract_parameters(trial, sp, P)
                 ev.parameters[(cname, pname)] = v
         new_inputs = e.get("inputs")
         if new_inputs is not None:
-            got = _inputs(new_inputs, f"{path}.inputs", P, comps, base, fed_by_connection=None)
+            got = parse_inputs(new_inputs, f"{path}.inputs", P, comps, base, fed_by_connection=None)
             for key in got:
                 if key not in inputs:
                     P.add(f"{path}.inputs.{key[0]}.{key[1]}",
@@ -222,7 +223,7 @@ def _events(doc, P: _Problems, comps, inputs, step, stop, base) -> list:
     return events
 
 
-def _metrics(doc, P: _Problems, record, stop, comps=None, dt=None) -> list:
+def parse_metrics(doc, P: Problems, record, stop, comps=None, dt=None) -> list:
     raw = doc.get("summary", {}) or {}
     if not isinstance(raw, dict):
         P.add("summary", f"must be a mapping of metric name -> {{{'|'.join(METRICS)}: ...}}")
@@ -268,9 +269,10 @@ def _metrics(doc, P: _Problems, record, stop, comps=None, dt=None) -> list:
                 bad = True
         if kind == "energy_split" and not bad:
             bad = _check_energy_split(a, terms, f"{path}.{kind}", P, recorded, comps)
-        t0 = _num(spec.get("from", 0.0), f"{path}.from", P)
-        t1 = _num(spec["to"], f"{path}.to", P) if "to" in spec else None
-        divisor = _divisor(spec["divide_by"], f"{path}.divide_by", P, comps or {}) if "divide_by" in spec else 1.0
+        t0 = checked_number(spec.get("from", 0.0), f"{path}.from", P)
+        t1 = checked_number(spec["to"], f"{path}.to", P) if "to" in spec else None
+        divisor = parse_divisor(spec["divide_by"], f"{path}.divide_by", P, comps or {}) \
+            if "divide_by" in spec else 1.0
         unit = spec.get("unit")
         if unit is not None and not isinstance(unit, str):
             P.add(f"{path}.unit", f"must be text (the unit of the result), got {short(unit)}")
@@ -298,10 +300,10 @@ def _metrics(doc, P: _Problems, record, stop, comps=None, dt=None) -> list:
     return out
 
 
-def _check_energy_split(a, terms, path, P: _Problems, recorded, comps) -> bool:
+def _check_energy_split(a, terms, path, P: Problems, recorded, comps) -> bool:
     """An energy_split metric names the actuators' E_bus ({sum: [vga_FL.E_bus, ...]}); each one's audit
-    terms (vga_fmu.analysis.energy.TERMS, those its FMU has) must be recorded. True when bad."""
-    from ..analysis.energy import BUS, term_variables
+    terms (vga_fmu.energy.TERMS, those its FMU has) must be recorded. True when bad."""
+    from ..energy import BUS, term_variables
 
     bad = False
     for x in terms or (a,):
@@ -321,7 +323,7 @@ def _check_energy_split(a, terms, path, P: _Problems, recorded, comps) -> bool:
     return bad
 
 
-def _divisor(expr, path, P: _Problems, comps) -> float | None:
+def parse_divisor(expr, path, P: Problems, comps) -> float | None:
     """The value of a metric's ``divide_by``: a number, or an expression of numbers and
     ``component.parameter`` (start values) with + - * / and parentheses."""
     import ast
@@ -379,7 +381,7 @@ def _divisor(expr, path, P: _Problems, comps) -> float | None:
     return x
 
 
-def _plots(doc, P: _Problems, record) -> list:
+def parse_plots(doc, P: Problems, record) -> list:
     raw = doc.get("plots", []) or []
     if not isinstance(raw, list):
         P.add("plots", "must be a list of {file: name.png, panels: [...]}")
@@ -390,7 +392,7 @@ def _plots(doc, P: _Problems, record) -> list:
         if not isinstance(spec, dict):
             P.add(path, "must be a mapping with 'file' and 'panels' (or 'y')")
             continue
-        _unknown_keys(spec, ("file", "title", "panels", "y", "ylabel", "columns"), path, P, "plot")
+        unknown_keys(spec, ("file", "title", "panels", "y", "ylabel", "columns"), path, P, "plot")
         columns = spec.get("columns")
         if columns is not None and (isinstance(columns, bool) or not isinstance(columns, int) or columns < 1):
             P.add(f"{path}.columns", f"must be a whole number of panels per row >= 1, got {short(columns)}")
@@ -415,8 +417,8 @@ def _plots(doc, P: _Problems, record) -> list:
             if not isinstance(panel, dict) or "y" not in panel:
                 P.add(pp, "must be a mapping with 'y' (recorded variables)")
                 continue
-            _unknown_keys(panel, ("y", "ylabel", "title", "labels", "bars") + _PANEL_VIEW, pp, P, "panel")
-            view = _panel_view(panel, pp, P)
+            unknown_keys(panel, ("y", "ylabel", "title", "labels", "bars") + PANEL_VIEW, pp, P, "panel")
+            view = panel_view(panel, pp, P)
             if view is None:
                 continue
             bars = panel.get("bars")

@@ -22,15 +22,15 @@ METRIC_OPTIONS = ("from", "to", "divide_by", "unit")
 SECTIONS = ("name", "description", "wiring", "components", "connections", "inputs", "simulation",
             "record", "events", "summary", "expect", "plots")
 WIRING_SECTIONS = ("description", "components", "connections", "inputs")
-_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+NAME_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 #: a scenario (or sweep) name names a results folder: one plain folder name, not hidden, not '.' or '..'
-_SCENARIO_NAME = re.compile(r"^[A-Za-z0-9_-][A-Za-z0-9_.-]*$")
-_GRID_TOL = 1e-9
+SCENARIO_NAME_PATTERN = re.compile(r"^[A-Za-z0-9_-][A-Za-z0-9_.-]*$")
+GRID_TOL = 1e-9
 
 
 def plain_name(name) -> bool:
     """True if ``name`` is a plain folder name: letters, digits, ``_ - .``, not starting with a dot."""
-    return isinstance(name, str) and len(name) <= 128 and bool(_SCENARIO_NAME.match(name))
+    return isinstance(name, str) and len(name) <= 128 and bool(SCENARIO_NAME_PATTERN.match(name))
 
 
 @dataclass

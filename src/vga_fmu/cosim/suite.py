@@ -68,7 +68,7 @@ def run_one(path: Path, *, backend="fmu", overrides=None, out_dir=None, fmu_dir=
     ``progress``: show the run's progress on stderr (runs longer than a second).
     """
     from . import CosimError, ScenarioError, load_scenario, run_scenario
-    from .cli import _Progress
+    from .clitools import Progress
     from .outdir import OutputError
 
     t0 = time.perf_counter()
@@ -83,7 +83,7 @@ def run_one(path: Path, *, backend="fmu", overrides=None, out_dir=None, fmu_dir=
         return rep
     try:
         res = run_scenario(sc, backend=backend, out_dir=out_dir, fmu_dir=fmu_dir, plots=plots,
-                           progress=_Progress(str(path), sc.stop_time) if progress else None, log=log)
+                           progress=Progress(str(path), sc.stop_time) if progress else None, log=log)
     except (CosimError, OutputError, OSError, ValueError) as e:
         rep.seconds = time.perf_counter() - t0
         rep.results = [CheckResult(f"expect.{x.metric}", "error", message=f"the run stopped: {e}",
@@ -102,9 +102,9 @@ def run_all(paths, *, backend="fmu", overrides=None, out=None, fmu_dir=None, plo
     for r in reports:
         _print(r, stream)
     names: dict = {}
-    from .cli import _log_once
+    from .clitools import log_once
 
-    log = None if quiet else _log_once()  # the per-step code line once, not once per scenario
+    log = None if quiet else log_once()  # the per-step code line once, not once per scenario
     t0 = time.perf_counter()
     for f in files:
         out_dir = None
@@ -133,11 +133,11 @@ def _print(rep: ScenarioReport, stream) -> None:
 
 
 def cmd_test(args) -> int:
-    from .cli import _parse_sets, interruptible
+    from .clitools import interruptible, parse_sets
     from .problems import ScenarioError
 
     try:
-        overrides = _parse_sets(args.set, "vga-fmu test")
+        overrides = parse_sets(args.set, "vga-fmu test")
     except ScenarioError as e:
         print(e, file=sys.stderr)
         return EXIT_UNCHECKABLE
@@ -161,7 +161,7 @@ def _test(args, overrides) -> int:
 
 def add_parser(sub) -> None:
     """Add ``test`` to the ``vga-fmu`` subcommands."""
-    from .cli import add_run_options
+    from .clitools import add_run_options
 
     t = sub.add_parser("test", help="run scenarios (files or folders) and check their expect: sections",
                        description="Run each scenario with an expect: section and report every expectation "

@@ -2,7 +2,7 @@
 
 A wiring (built-in: ``wiring: actuator``, or a file) gives components,
 connections and default inputs; the scenario's entries are merged over them.
-Every key remembers the file that gave it (:meth:`_Problems.file_for`), so
+Every key remembers the file that gave it (:meth:`Problems.file_for`), so
 that a problem names the file to edit and a relative path (``fmu:``, a table
 ``file:``) is read relative to the file that names it. Keys of a *built-in*
 wiring are not the user's to edit: problems with them name the scenario file
@@ -13,12 +13,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .problems import _Problems
-from .spec import _NAME, WIRING_DIR, WIRING_SECTIONS
+from .problems import Problems
+from .spec import NAME_PATTERN, WIRING_DIR, WIRING_SECTIONS
 from .yamlread import YamlProblem, read
 
 
-def _read_yaml(path: Path, P: _Problems, where: str):
+def read_wiring_yaml(path: Path, P: Problems, where: str):
     """The top-level mapping of the YAML file ``path``, or None with a problem (never raises)."""
     try:
         doc = read(path)
@@ -36,7 +36,7 @@ def _read_yaml(path: Path, P: _Problems, where: str):
 
 def resolve_wiring(ref: str, base_dir: Path | None) -> Path:
     """The file of wiring ``ref``: a built-in name (``actuator``) or a path."""
-    if _NAME.match(ref) and (WIRING_DIR / f"{ref}.yaml").is_file():
+    if NAME_PATTERN.match(ref) and (WIRING_DIR / f"{ref}.yaml").is_file():
         return WIRING_DIR / f"{ref}.yaml"
     p = Path(ref)
     if not p.is_absolute() and base_dir is not None:
@@ -55,7 +55,7 @@ def is_builtin(wpath: Path) -> bool:
         return False
 
 
-def _merge_wiring(doc: dict, wdoc: dict, wfile: str, P: _Problems, builtin: bool = False) -> dict:
+def merge_wiring(doc: dict, wdoc: dict, wfile: str, P: Problems, builtin: bool = False) -> dict:
     """The scenario with the wiring's components, connections and inputs merged in.
 
     Components: the scenario's entry for a component of the wiring updates it
@@ -118,6 +118,6 @@ def _merge_wiring(doc: dict, wdoc: dict, wfile: str, P: _Problems, builtin: bool
     return merged
 
 
-def _dir_of(P: _Problems, path, file_dirs, base) -> Path:
+def dir_of(P: Problems, path, file_dirs, base) -> Path:
     """The folder that a relative path at key ``path`` is relative to: that of the file naming it."""
     return file_dirs.get(P.file_of(path), base)

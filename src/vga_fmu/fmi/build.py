@@ -37,18 +37,12 @@ import tempfile
 from pathlib import Path
 
 from .cython_build import compiled_files, install
-from .models import FMU_MODULES
+from .models import FMU_MODULES, slave_class
 from .modeldesc import rewrite
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # .../vga_fmu
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 DEFAULT_OUT = Path.cwd() / "fmus"
-
-
-def slave_class(name: str):
-    """The slave class of contract FMU ``name``."""
-    module = importlib.import_module(f"vga_fmu.fmi.models.{FMU_MODULES[name]}")
-    return getattr(module, name)
 
 
 def _module_file(module: str) -> Path | None:
@@ -245,7 +239,7 @@ def bundle_differs(fmu: Path, staged=None) -> bool:
     return len(bundled) != len(files)
 
 
-def _installed_builder(package: str = "pythonfmu"):
+def installed_builder(package: str = "pythonfmu"):
     """pythonfmu's ``FmuBuilder`` from the installed pythonfmu, never from an FMU's bundled copy
     (``package="pythonfmu3"``: the same for the FMI 3.0 build).
 
@@ -305,7 +299,7 @@ def build_one(name: str, out_dir: Path, compiled=None) -> Path:
     ``compiled``: the compiled per-step modules and their manifest to bundle
     (:func:`vga_fmu.fmi.cython_build.compiled_files`); none: pure Python.
     """
-    FmuBuilder = _installed_builder()  # build-time dependency only
+    FmuBuilder = installed_builder()  # build-time dependency only
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -385,39 +379,3 @@ def build_all(out_dir: str | Path = DEFAULT_OUT, names=None, force: bool = False
             progress(f"up to date {target}")
         paths.append(target)
     return paths
-
-
-def main(argv=None) -> int:
-    import argparse
-
-    ap = argparse.ArgumentParser(description="Build the vga-fmu FMUs")
-    ap.add_argument("names", nargs="*", help="FMU contract names (default: all)")
-    ap.add_argument("-o", "--out", default=None,
-                    help="output folder: the FMUs are written into it (default: ./fmus, with --fmi 3 ./fmus/fmi3)")
-    ap.add_argument("-f", "--force", action="store_true", help="rebuild even if up to date")
-    ap.add_argument("--no-validate", action="store_true", help="skip fmpy validation")
-    ap.add_argument("--fmi", choices=("2", "3"), default="2",
-                    help="FMI version: 2 (default) or 3 (FMI 3.0 from the same definitions; vga_fmu.fmi.build3)")
-    ap.add_argument("-q", "--quiet", action="store_true", help="print only problems and the last line")
-    args = ap.parse_args(argv)
-    say = (lambda _msg: None) if args.quiet else print
-    if args.fmi == "3":
-        from .build3 import build_all as build_all3, default_out
-
-        paths = build_all3(args.out if args.out is not None else default_out(), args.names or None, args.force,
-                           progress=say)
-    else:
-        paths = build_all(args.out if args.out is not None else DEFAULT_OUT, args.names or None, args.force,
-                          progress=say)
-    if not args.no_validate:
-        from fmpy.validation import validate_fmu
-
-        bad = 0
-        for p in paths:
-            problems = validate_fmu(str(p))
-            for pr in problems:
-                print(f"{p.name}: {pr}", file=sys.stderr)
-            bad += len(problems)
-        print(f"validated {len(paths)} FMU(s): {bad} problem(s)")
-        return 1 if bad else 0
-    return 0

@@ -107,9 +107,9 @@ def stage_target(staged_pkg: Path) -> None:
 
 def _installed_builder():
     """pythonfmu3's ``FmuBuilder`` from the installed package, never from an FMU's bundled copy
-    (:func:`vga_fmu.fmi.build._installed_builder`)."""
+    (:func:`vga_fmu.fmi.build.installed_builder`)."""
     try:
-        return _build._installed_builder("pythonfmu3")
+        return _build.installed_builder("pythonfmu3")
     except ImportError as e:
         raise RuntimeError(f"the FMI 3.0 build needs pythonfmu3 (pip install pythonfmu3): {e}") from e
 
@@ -142,7 +142,7 @@ def build_one(name: str, out_dir: Path, compiled=None) -> Path:
     ``compiled``: the compiled per-step modules and their manifest to bundle
     (:func:`vga_fmu.fmi.cython_build.compiled_files`); none: pure Python.
     """
-    from ..analysis.io import write_bytes_atomic
+    from ..files import write_bytes_atomic
 
     FmuBuilder = _installed_builder()  # build-time dependency only
     out_dir = Path(out_dir)

@@ -50,7 +50,7 @@ cmd.run()
 """
 
 
-def _cython_version() -> str | None:
+def cython_version() -> str | None:
     try:
         import Cython
     except ImportError:
@@ -60,10 +60,10 @@ def _cython_version() -> str | None:
 
 def cache_key() -> str:
     """Hash of the sources, the interpreter's ABI, the Cython version and the compile settings."""
-    return _key(abi_tag(), _cython_version(), sys.version)
+    return _key(abi_tag(), cython_version(), sys.version)
 
 
-def _cache_root() -> Path:
+def cache_root() -> Path:
     """``build/cython`` beside ``src/`` for a source checkout, else a user cache folder."""
     checkout = PACKAGE_DIR.parent.parent
     if (checkout / "pyproject.toml").is_file() and os.access(checkout, os.W_OK):
@@ -106,7 +106,7 @@ print(json.dumps({"abi": importlib.machinery.EXTENSION_SUFFIXES[0], "version": s
 
 def _venv_root() -> Path:
     """Where :func:`prepare` puts one build venv per Python version (``<root>/3.X``)."""
-    return _cache_root().parent / "cython-pythons"
+    return cache_root().parent / "cython-pythons"
 
 
 def base_interpreters() -> dict[str, str]:
@@ -187,7 +187,7 @@ def _key(abi: str, cython: str | None, version: str) -> str:
 def _compile_one(python: str, abi: str, cython: str, key: str, progress) -> tuple[Path | None, str]:
     """The cache folder of the modules compiled by interpreter ``python`` (ABI ``abi``), compiling them
     if not cached; ``(None, why not)`` if the compile failed."""
-    cache = _cache_root() / key
+    cache = cache_root() / key
     if (cache / MANIFEST).is_file():
         return cache, "cached"
     progress(f"compiling the per-step modules with Cython {cython} for {abi.strip('.')} ({', '.join(MODULES)}) ...")
@@ -241,7 +241,7 @@ def compiled_files(progress=print) -> tuple[list[Path], str]:
     """
     if os.environ.get(ENV_PURE, "") not in ("", "0"):
         return [], f"per-step code: pure Python ({ENV_PURE} is set)"
-    version = _cython_version()
+    version = cython_version()
     if version is None:
         return [], "per-step code: pure Python (Cython is not installed: pip install cython)"
     missing = [m + ".pxd" for m in MODULES if not (PACKAGE_DIR / (m + ".pxd")).is_file()]
@@ -251,7 +251,7 @@ def compiled_files(progress=print) -> tuple[list[Path], str]:
     import importlib.util
 
     key = cache_key()
-    if not (_cache_root() / key / MANIFEST).is_file() and importlib.util.find_spec("setuptools") is None:
+    if not (cache_root() / key / MANIFEST).is_file() and importlib.util.find_spec("setuptools") is None:
         return [], ("per-step code: pure Python (setuptools is not installed, and the Cython compile needs "
                     "it: pip install setuptools)")
     own, how = _compile_one(sys.executable, abi_tag(), version, key, progress)
@@ -278,7 +278,7 @@ def compiled_files(progress=print) -> tuple[list[Path], str]:
         note += "; not for " + "; ".join(skipped)
     if len(folders) == 1:
         return sorted(own.iterdir()), note
-    combined = _cache_root() / ("multi-" + hashlib.sha1("|".join(f.name for f in folders.values()).encode())
+    combined = cache_root() / ("multi-" + hashlib.sha1("|".join(f.name for f in folders.values()).encode())
                                 .hexdigest()[:16])
     if not (combined / MANIFEST).is_file():
         info = json.loads((own / MANIFEST).read_text())

@@ -20,7 +20,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from .modeldesc import _entry, source_date_epoch
+from .modeldesc import zip_entry, source_date_epoch
 
 DOC_PATH = "documentation/index.html"
 
@@ -160,7 +160,7 @@ def add_documentation(fmu_path, slave_cls) -> None:
                 for info in z.infolist():
                     if info.filename != DOC_PATH:
                         out.writestr(info, z.read(info.filename))
-                out.writestr(_entry(DOC_PATH, source_date_epoch()), page)  # fixed time: reproducible builds
+                out.writestr(zip_entry(DOC_PATH, source_date_epoch()), page)  # fixed time: reproducible builds
         except BaseException:
             os.remove(tmp)
             raise

@@ -32,7 +32,7 @@ from pathlib import Path
 from .units import base_unit_attributes
 
 
-def _fmt(x: float) -> str:
+def format_real(x: float) -> str:
     return repr(float(x))
 
 
@@ -72,8 +72,8 @@ def rewrite_xml(xml_text: bytes, slave_cls, content_digest: bytes = b"") -> byte
         if row["unit"] is not None:
             typ.set("unit", row["unit"])
         if row["limits"] is not None:
-            typ.set("min", _fmt(row["limits"][0]))
-            typ.set("max", _fmt(row["limits"][1]))
+            typ.set("min", format_real(row["limits"][0]))
+            typ.set("max", format_real(row["limits"][1]))
         if typ.tag in ("Integer", "Boolean", "String") and sv.get("causality") != "parameter":
             sv.set("variability", "discrete")
     units = sorted({r["unit"] for r in rows.values() if r["unit"] is not None})
@@ -87,7 +87,7 @@ def rewrite_xml(xml_text: bytes, slave_cls, content_digest: bytes = b"") -> byte
     if default_step and root.find("DefaultExperiment") is None:
         root.insert(list(root).index(variables),
                     ET.Element("DefaultExperiment", startTime="0.0", stopTime="1.0",
-                               stepSize=_fmt(default_step)))
+                               stepSize=format_real(default_step)))
     # VendorAnnotations go right before ModelVariables (after DefaultExperiment)
     root.insert(list(root).index(variables), vendor_annotation(built_claim(slave_cls.__name__)))
     old = root.find("ModelStructure")
@@ -129,7 +129,7 @@ def content_token(root, attribute: str, content_digest: bytes) -> str:
     return str(uuid.uuid5(uuid.NAMESPACE_URL, f"urn:vga-fmu:sha256:{h}"))
 
 
-def _entry(name: str, epoch: int | None) -> zipfile.ZipInfo:
+def zip_entry(name: str, epoch: int | None) -> zipfile.ZipInfo:
     """A zip entry with fixed time (``SOURCE_DATE_EPOCH`` or 1980-01-01) and mode (0644)."""
     stamp = time.gmtime(max(epoch, 315532800))[:6] if epoch is not None else (1980, 1, 1, 0, 0, 0)
     info = zipfile.ZipInfo(name, date_time=stamp)
@@ -160,7 +160,7 @@ def rewrite(fmu_path: str | os.PathLike, slave_cls, xml_rewriter=None) -> None:
         files["modelDescription.xml"] = xml_rewriter(files["modelDescription.xml"], slave_cls, digest.digest())
         with zipfile.ZipFile(tmp, "w") as zout:
             for name in sorted(files):
-                zout.writestr(_entry(name, epoch), files[name], compresslevel=6)
+                zout.writestr(zip_entry(name, epoch), files[name], compresslevel=6)
         shutil.move(tmp, fmu_path)
     finally:
         if os.path.exists(tmp):

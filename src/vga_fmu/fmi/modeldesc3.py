@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-from .modeldesc import _fmt, content_token, stamp
+from .modeldesc import format_real, content_token, stamp
 from .units import base_unit_attributes
 
 #: FMI 3.0 schema order of the model description's child elements
@@ -60,10 +60,10 @@ def rewrite_xml(xml_text: bytes, slave_cls, content_digest: bytes = b"") -> byte
         if row["unit"] is not None:
             sv.set("unit", row["unit"])
         if row["limits"] is not None:
-            sv.set("min", _fmt(row["limits"][0]))
-            sv.set("max", _fmt(row["limits"][1]))
+            sv.set("min", format_real(row["limits"][0]))
+            sv.set("max", format_real(row["limits"][1]))
         if row["start"] is not None and sv.tag == "Float64":
-            sv.set("start", _fmt(row["start"]))  # the exact double, not 16 digits
+            sv.set("start", format_real(row["start"]))  # the exact double, not 16 digits
     if len(vr_of) != len(rows):
         raise ValueError(f"{slave_cls.__name__}: the model description has {len(vr_of)} variables, "
                          f"the interface {len(rows)}")
@@ -79,7 +79,7 @@ def rewrite_xml(xml_text: bytes, slave_cls, content_digest: bytes = b"") -> byte
     default_step = getattr(slave_cls, "DEFAULT_STEP", None)
     if default_step:
         root.append(ET.Element("DefaultExperiment", startTime="0.0", stopTime="1.0",
-                               stepSize=_fmt(default_step)))
+                               stepSize=format_real(default_step)))
     ms = ET.Element("ModelStructure")
     outputs = [r for r in interface if r["causality"] == "output"]
     for r in outputs:

@@ -227,7 +227,7 @@ def _guid(files: dict[str, bytes], md: bytes) -> bytes:
 def make_standalone(ordinary: Path, target: Path, loader: Path, runtime: dict[str, bytes], slave_cls) -> Path:
     """Write the standalone FMU ``target`` from the ordinary FMU ``ordinary`` (atomically)."""
     from .fmudoc import DOC_PATH, render
-    from .modeldesc import _entry, source_date_epoch
+    from .modeldesc import zip_entry, source_date_epoch
 
     with zipfile.ZipFile(ordinary) as z:
         files = {i.filename: z.read(i) for i in z.infolist() if not i.is_dir()}
@@ -250,11 +250,11 @@ def make_standalone(ordinary: Path, target: Path, loader: Path, runtime: dict[st
     try:
         with zipfile.ZipFile(tmp, "w") as zout:
             for name in sorted(files):
-                zout.writestr(_entry(name, epoch), files[name], compresslevel=6)
+                zout.writestr(zip_entry(name, epoch), files[name], compresslevel=6)
         size = os.path.getsize(tmp)
         if size > MAX_BYTES:
             raise StandaloneError(f"{target.name}: {size} bytes, more than the {MAX_BYTES} a standalone FMU may weigh")
-        from ..analysis.io import file_mode
+        from ..files import file_mode
 
         os.chmod(tmp, file_mode())
         os.replace(tmp, target)

@@ -25,7 +25,7 @@ from .cache import (CACHE_VERSION, MARKER, NONFINITE, FolderLock, OutputError, c
                     encode_metrics, marker_sweep, point_key, read_entry, scenario_digest)
 from .cli import add_parser, main
 from .engine import Progress, SweepResult, read_table, run, table
-from .executors import WATCHDOG_PERIOD, _DaskRunner, _LocalRunner, default_workers, end_with_parent  # noqa: F401
+from .executors import WATCHDOG_PERIOD, default_workers, end_with_parent
 from .plot import plot
 from .points import ROAD_KEYS, kinematics_point, ride_point, road_point, road_scenario, scenario_point
 from .spec import DEFAULT_POINT, OWN_POINTS, Sweep, SweepError, from_dict, load, resolve_point

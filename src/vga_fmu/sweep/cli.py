@@ -12,7 +12,7 @@ from .spec import SweepError, load
 
 def main(args) -> int:
     """``vga-fmu sweep SWEEP.yaml [--out DIR] [--workers N] [--dask ADDRESS] [--allow-import]``."""
-    from ..cosim.cli import Terminated, on_sigterm
+    from ..cosim.clitools import Terminated, on_sigterm
 
     restore = on_sigterm()  # SIGTERM unwinds like Ctrl-C: the workers are ended, finished points kept
     try:

@@ -15,9 +15,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..analysis.io import read_csv, write_json_atomic, write_rows_csv
+from ..files import read_csv, write_json_atomic, write_rows_csv
 from .cache import MARKER, FolderLock, check_out_dir, encode_metrics, point_key, read_entry, scenario_digest
-from .executors import _DaskRunner, _LocalRunner, default_workers
+from .executors import DaskRunner, LocalRunner, default_workers
 from .plot import plot
 from .spec import Sweep, resolve_point
 
@@ -151,7 +151,7 @@ def _run_locked(sweep, out_dir: Path, workers, dask, progress, on_point, write_p
     bar = Progress(len(keys), n_cached, label=sweep.name, warm=1 + (n_workers if dask is None else 2)) \
         if progress else None
     if todo:
-        runner = _DaskRunner(dask) if dask is not None else _LocalRunner(n_workers)
+        runner = DaskRunner(dask) if dask is not None else LocalRunner(n_workers)
         cancel = True
         try:
             if hasattr(runner, "ship"):
@@ -235,5 +235,5 @@ def table(sweep: Sweep, results: dict, errors: dict) -> tuple[list[str], list[li
 
 
 def read_table(path) -> list[dict]:
-    """The rows of a sweep table (strings; see :func:`vga_fmu.analysis.io.read_csv`)."""
+    """The rows of a sweep table (strings; see :func:`vga_fmu.files.read_csv`)."""
     return read_csv(path)

@@ -13,30 +13,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
-from .spec import resolve_point
-
-
-def _run_point(spec: str, values: dict, scenario: str | None):
-    """Worker side: run one point, never raise (the error travels back as text).
-
-    The metrics travel back as floats (a boolean as 0 or 1); a metric that is not a number fails the
-    point, naming the metric.
-    """
-    try:
-        metrics = resolve_point(spec)(dict(values), scenario)
-        return "ok", {str(k): _to_float(str(k), v) for k, v in dict(metrics).items()}
-    except KeyboardInterrupt:
-        raise
-    except Exception as e:  # noqa: BLE001 - reported per point
-        return "error", f"{type(e).__name__}: {e}"
-
-
-def _to_float(name: str, v) -> float:
-    if hasattr(v, "item") and not isinstance(v, (bool, int, float)):  # numpy scalar
-        v = v.item()
-    if isinstance(v, (bool, int, float)):
-        return float(v)
-    raise TypeError(f"the point function returned the metric {name!r} = {str(v)[:40]!r}, not a number")
+from .spec import run_point
 
 
 def _worker_init(parent: int | None = None):
@@ -101,12 +78,12 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-class _LocalRunner:
+class LocalRunner:
     def __init__(self, workers: int):
         self.pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init, initargs=(os.getpid(),))
 
     def submit(self, spec, values, scenario, key):
-        return self.pool.submit(_run_point, spec, values, scenario)
+        return self.pool.submit(run_point, spec, values, scenario)
 
     def completed(self, futures):
         pending = set(futures)
@@ -198,7 +175,7 @@ def _connect(address: str, timeout: float):
     return box["client"]
 
 
-class _DaskRunner:
+class DaskRunner:
     #: how long to wait for the first worker of the cluster [s]
     WORKER_TIMEOUT = 60.0
 
@@ -237,7 +214,7 @@ class _DaskRunner:
 
             f = self.client.submit(run_shipped, spec, values, *self.shipped, key=f"vga-fmu-sweep-{key}", pure=False)
         else:
-            f = self.client.submit(_run_point, spec, values, scenario, key=f"vga-fmu-sweep-{key}", pure=False)
+            f = self.client.submit(run_point, spec, values, scenario, key=f"vga-fmu-sweep-{key}", pure=False)
         self.futures.append(f)
         return f
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import sys
 
-from .spec import Sweep, _as_list
+from .spec import Sweep, as_list
 
 #: groups (colours) one panel shows at most
 MAX_GROUPS = 8
@@ -55,11 +55,11 @@ def panels(sweep: Sweep, columns) -> list[tuple[list[str], str, list[str] | None
     metrics = [c for c in columns if c not in keys and c != "error"]
     cfg = sweep.plot or {}
     out = []
-    for entry in _as_list(cfg.get("y")) or metrics[:4]:
+    for entry in as_list(cfg.get("y")) or metrics[:4]:
         d = entry if isinstance(entry, dict) else {"y": entry}
-        ms = [m for m in _as_list(d.get("y")) if m in columns]
-        xs = _as_list(d.get("x")) or None
-        if not ms or (xs is not None and (len(xs) != len(_as_list(d.get("y"))) or not all(x in columns for x in xs))):
+        ms = [m for m in as_list(d.get("y")) if m in columns]
+        xs = as_list(d.get("x")) or None
+        if not ms or (xs is not None and (len(xs) != len(as_list(d.get("y"))) or not all(x in columns for x in xs))):
             continue
         ylabel = d.get("label")
         if ylabel is None:
@@ -84,12 +84,12 @@ def plot(sweep: Sweep, columns, rows, path):
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
-    from ..analysis.io import save_figure_atomic
+    from ..files import save_figure_atomic
 
     keys, varying, cfg = sweep.keys, sweep.varying, sweep.plot or {}
     x = cfg.get("x") or next((k for k in varying if all(_num(p.get(k)) is not None for p in sweep.points)),
                              varying[0] if varying else keys[0])
-    groups = _as_list(cfg.get("group")) if "group" in cfg else [k for k in varying if k != x]
+    groups = as_list(cfg.get("group")) if "group" in cfg else [k for k in varying if k != x]
     col = {c: j for j, c in enumerate(columns)}
     lines: dict[tuple, list] = {}
     for r in rows:

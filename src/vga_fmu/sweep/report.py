@@ -14,7 +14,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..analysis.io import read_csv
+from ..files import read_csv
 
 CARS = (("passive", "passive"), ("VGA", "active"), ("EM", "em"))
 CORNERS = ("FL", "FR", "RL", "RR")

@@ -75,7 +75,7 @@ def needed_files(sweep) -> tuple[Path, dict[str, Path]]:
     if sweep.scenario is None:
         return Path.cwd(), {}
     from ..cosim import ScenarioError, load_scenario
-    from ..cosim.backends import locate_fmus
+    from ..cosim.locate import locate_fmus
 
     files: set[Path] = set()
     loaded = []
@@ -174,8 +174,8 @@ def materialize(manifest: dict[str, str], blobs: dict[str, bytes], cache: Path |
 
 
 def run_shipped(spec: str, values: dict, scenario_rel: str | None, cwd_rel: str, manifest: dict, blobs: dict):
-    """Worker side: lay out the shipped files, then run the point there (see :func:`.executors._run_point`)."""
-    from .executors import _run_point
+    """Worker side: lay out the shipped files, then run the point there (see :func:`.spec.run_point`)."""
+    from .spec import run_point
 
     try:
         tree = materialize(manifest, blobs)
@@ -185,6 +185,6 @@ def run_shipped(spec: str, values: dict, scenario_rel: str | None, cwd_rel: str,
         old = os.getcwd()
         os.chdir(tree / cwd_rel)
         try:
-            return _run_point(spec, values, str(tree / scenario_rel) if scenario_rel else None)
+            return run_point(spec, values, str(tree / scenario_rel) if scenario_rel else None)
         finally:
             os.chdir(old)

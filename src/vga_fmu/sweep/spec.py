@@ -186,20 +186,21 @@ def from_dict(d, base_dir=None, name: str | None = None, source: str | None = No
     keys = {k for p in points for k in p}
     if "x" in plot and points and not (isinstance(plot["x"], str) and plot["x"] in keys):
         bad("plot.x", f"{short(plot['x'])} is not a key of the points ({', '.join(sorted(keys))})")
-    for g in _as_list(plot.get("group")):
+    for g in as_list(plot.get("group")):
         if points and not (isinstance(g, str) and g in keys):
             bad("plot.group", f"{short(g)} is not a key of the points")
 
-    for j, entry in enumerate(_as_list(plot.get("y"))):
+    for j, entry in enumerate(as_list(plot.get("y"))):
         ys = entry.get("y") if isinstance(entry, dict) else entry
         if isinstance(entry, dict) and (set(entry) - {"y", "label", "x", "xlabel", "logx"}
                                         or not all(isinstance(entry.get(k, ""), str) for k in ("label", "xlabel"))):
             bad(f"plot.y[{j}]", "a panel given as a mapping takes y: [metrics], label: text, and for a trade-off "
                                 "x: [one metric per y metric], xlabel: text, logx: true or false")
         elif isinstance(entry, dict) and "x" in entry and (
-                len(_as_list(entry["x"])) != len(_as_list(ys)) or not all(isinstance(m, str) for m in _as_list(entry["x"]))):
+                len(as_list(entry["x"])) != len(as_list(ys))
+                or not all(isinstance(m, str) for m in as_list(entry["x"]))):
             bad(f"plot.y[{j}].x", "must list one metric per metric of y")
-        if not all(isinstance(m, str) for m in _as_list(ys)) or not _as_list(ys):
+        if not all(isinstance(m, str) for m in as_list(ys)) or not as_list(ys):
             bad(f"plot.y[{j}]", "must be a metric name, a list of metric names or {y: [metric names], label: text}")
     labels = d.get("labels", {}) or {}
     if not isinstance(labels, dict):
@@ -252,7 +253,7 @@ def load(path, allow_import: bool = False) -> Sweep:
     return from_dict(d, base_dir=path.parent, name=path.stem, source=str(path), allow_import=allow_import)
 
 
-def _as_list(v) -> list:
+def as_list(v) -> list:
     if v is None:
         return []
     return list(v) if isinstance(v, (list, tuple)) else [v]
@@ -262,3 +263,26 @@ def resolve_point(spec: str):
     """The point function named ``module:function``."""
     module, _, fn = spec.partition(":")
     return getattr(importlib.import_module(module), fn)
+
+
+def run_point(spec: str, values: dict, scenario: str | None):
+    """Worker side: run one point, never raise (the error travels back as text).
+
+    The metrics travel back as floats (a boolean as 0 or 1); a metric that is not a number fails the
+    point, naming the metric.
+    """
+    try:
+        metrics = resolve_point(spec)(dict(values), scenario)
+        return "ok", {str(k): _to_float(str(k), v) for k, v in dict(metrics).items()}
+    except KeyboardInterrupt:
+        raise
+    except Exception as e:  # noqa: BLE001 - reported per point
+        return "error", f"{type(e).__name__}: {e}"
+
+
+def _to_float(name: str, v) -> float:
+    if hasattr(v, "item") and not isinstance(v, (bool, int, float)):  # numpy scalar
+        v = v.item()
+    if isinstance(v, (bool, int, float)):
+        return float(v)
+    raise TypeError(f"the point function returned the metric {name!r} = {str(v)[:40]!r}, not a number")

@@ -15,7 +15,6 @@ quarter car is imported here: an FMU that imports ``vga_fmu.vehicle`` bundles
 only what it needs (and nothing with numpy).
 """
 
-from .quarter_car import (QuarterCar, QuarterCarParameters, _solve, alpha_of_travel, state_matrices,
-                          trapezoidal_matrices)
+from .quarter_car import QuarterCar, QuarterCarParameters, alpha_of_travel, state_matrices, trapezoidal_matrices
 
 __all__ = ["QuarterCar", "QuarterCarParameters", "alpha_of_travel", "state_matrices", "trapezoidal_matrices"]

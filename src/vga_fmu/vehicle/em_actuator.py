@@ -53,7 +53,8 @@ import math
 from dataclasses import dataclass
 
 from ..converter import Converter
-from ..parameters import Bus, _Group, check, default
+from ..parameters import Bus, check, default
+from ..parameters import ParameterGroup as _Group
 
 
 @dataclass(frozen=True)

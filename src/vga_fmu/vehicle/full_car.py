@@ -101,8 +101,9 @@ import math
 from dataclasses import dataclass
 from operator import mul
 
-from ..parameters import _Group, check, default
-from .quarter_car import _solve, alpha_of_travel, trapezoidal_matrices
+from ..parameters import ParameterGroup as _Group, check, default
+from .quarter_car import alpha_of_travel, trapezoidal_matrices
+from .quarter_car import solve as _solve
 
 #: corner names, in the order of every per-corner list
 CORNERS = ("FL", "FR", "RL", "RR")

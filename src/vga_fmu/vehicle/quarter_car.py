@@ -58,7 +58,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..parameters import _Group, check, default
+from ..parameters import ParameterGroup as _Group, check, default
 
 
 @dataclass(frozen=True)
@@ -116,7 +116,7 @@ def state_matrices(p: QuarterCarParameters) -> tuple[list[list[float]], list[lis
     return A, B
 
 
-def _solve(M, R):
+def solve(M, R):
     """X with M X = R (Gauss-Jordan with partial pivoting; M square, R a list of rows)."""
     n = len(M)
     a = [list(M[i]) + list(R[i]) for i in range(n)]
@@ -139,7 +139,7 @@ def trapezoidal_matrices(A, B, h: float):
     lhs = [[(1.0 if i == j else 0.0) - 0.5 * h * A[i][j] for j in range(n)] for i in range(n)]
     rhs = [[(1.0 if i == j else 0.0) + 0.5 * h * A[i][j] for j in range(n)]
            + [0.5 * h * b for b in B[i]] for i in range(n)]
-    X = _solve(lhs, rhs)
+    X = solve(lhs, rhs)
     return [row[:n] for row in X], [row[n:] for row in X]
 
 

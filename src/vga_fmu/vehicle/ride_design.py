@@ -477,7 +477,7 @@ def write_frontier_figure(frontier_csv, map_csv, out_dir) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..sweep import read_table
+    from ..files import read_csv as read_table  # a sweep table: CSV rows as strings
 
     fr, mp = read_table(frontier_csv), read_table(map_csv)
     roads = (("B", 80.0), ("C", 80.0), ("C", 50.0))

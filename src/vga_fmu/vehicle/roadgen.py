@@ -49,7 +49,7 @@ import math
 import random
 from dataclasses import dataclass
 
-from ..parameters import _Group, default
+from ..parameters import ParameterGroup as _Group, default
 
 #: ISO 8608 reference spatial frequency [cycles/m]
 N0 = 0.1

@@ -6,6 +6,8 @@ and holds one thin class over the library. The builds, the contracts, docs/fmus.
 that go over every FMU take the names from :data:`FMU_MODULES`.
 """
 
+import importlib
+
 #: contract name -> module of the FMU script
 FMU_MODULES = {
     "VgaKinematics": "vga_kinematics_fmu",
@@ -24,3 +26,9 @@ FMU_MODULES = {
     "FullCarController": "full_car_controller_fmu",
     "EmActuator": "em_actuator_fmu",
 }
+
+
+def slave_class(name: str):
+    """The slave class of contract FMU ``name``."""
+    module = importlib.import_module(f"vga_fmu.fmi.models.{FMU_MODULES[name]}")
+    return getattr(module, name)

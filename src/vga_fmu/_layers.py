@@ -1,0 +1,275 @@
+"""The layers of the package, from the ground floor up: a module imports its own layer or below.
+
+Every module of ``vga_fmu`` is in exactly one layer of :data:`LAYERS`. A module
+may import (at module level or inside a function) the modules of its own layer
+and of the layers below it, never a module of a layer above; there is no import
+circle, in any layer; and no module uses another module's private name (one
+with a leading underscore, not a dunder). tests/test_layers.py holds all three
+on the source, with :func:`import_graph`; ``python -m vga_fmu._layers`` prints
+what it finds (CONTRIBUTING.md, "Layers").
+
+A new module gets its line here, in the lowest layer whose modules it needs.
+Standard library only (read by the test and by nothing else in the package).
+"""
+
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+
+#: (layer name, what it is, its modules), from the ground floor up
+LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("ground", "files, the compiled-module switch, check results, plot style, progress and run reports", (
+        "vga_fmu", "vga_fmu._layers", "vga_fmu.compiled", "vga_fmu.files", "vga_fmu.progress",
+        "vga_fmu.checks", "vga_fmu.plotstyle", "vga_fmu.report",
+    )),
+    ("parameters", "the parameters, units and signal tables, the FMI targets", (
+        "vga_fmu.parameters", "vga_fmu.fmi", "vga_fmu.fmi.units", "vga_fmu.fmi.target",
+    )),
+    ("physics", "the actuator's physics, named after the paper's symbols", (
+        "vga_fmu.kinematics", "vga_fmu.drive", "vga_fmu.control", "vga_fmu.converter", "vga_fmu.energy",
+        "vga_fmu.coupling", "vga_fmu.actuator", "vga_fmu.loops",
+    )),
+    ("vehicle", "the actuator in a car: quarter and full car, roads, comfort, ride control", (
+        "vga_fmu.vehicle", "vga_fmu.vehicle.quarter_car", "vga_fmu.vehicle.full_car",
+        "vga_fmu.vehicle.roadgen", "vga_fmu.vehicle.road", "vga_fmu.vehicle.comfort",
+        "vga_fmu.vehicle.skyhook", "vga_fmu.vehicle.suspension", "vga_fmu.vehicle.ride_lqr",
+        "vga_fmu.vehicle.ride_design", "vga_fmu.vehicle.em_actuator", "vga_fmu.vehicle.force_bandwidth",
+    )),
+    ("fmi", "the FMUs' slave base and slave classes (bundled into the FMUs), the archive checks", (
+        "vga_fmu.fmi.exit_guard", "vga_fmu.fmi.slave", "vga_fmu.fmi.archive", "vga_fmu.fmi.models",
+        "vga_fmu.fmi.models.vga_kinematics_fmu", "vga_fmu.fmi.models.vga_drive_fmu",
+        "vga_fmu.fmi.models.vga_current_controller_fmu", "vga_fmu.fmi.models.vga_angle_controller_fmu",
+        "vga_fmu.fmi.models.vga_force_controller_fmu", "vga_fmu.fmi.models.vga_actuator_fmu",
+        "vga_fmu.fmi.models.quarter_car_fmu", "vga_fmu.fmi.models.skyhook_fmu",
+        "vga_fmu.fmi.models.road_profile_fmu", "vga_fmu.fmi.models.full_car_fmu",
+        "vga_fmu.fmi.models.full_car_controller_fmu", "vga_fmu.fmi.models.em_actuator_fmu",
+    )),
+    ("contract", "the published contracts as data: load, hash, generate from a slave class, claim", (
+        "vga_fmu.contract", "vga_fmu.contract.interface",
+    )),
+    ("build", "the FMI 2.0 and 3.0 builders, model descriptions, documentation, Cython, standalone", (
+        "vga_fmu.fmi.cython_build", "vga_fmu.fmi.modeldesc", "vga_fmu.fmi.modeldesc3", "vga_fmu.fmi.fmudoc",
+        "vga_fmu.fmi.build", "vga_fmu.fmi.build3", "vga_fmu.fmi.buildcli", "vga_fmu.fmi.standalone",
+        "vga_fmu.fmi.catalogue",
+    )),
+    ("cosim", "the co-simulation master", (
+        "vga_fmu.cosim", "vga_fmu.cosim.yamlread", "vga_fmu.cosim.interface", "vga_fmu.cosim.spec",
+        "vga_fmu.cosim.signals", "vga_fmu.cosim.problems", "vga_fmu.cosim.wirings",
+        "vga_fmu.cosim.components", "vga_fmu.cosim.plotspec", "vga_fmu.cosim.overrides",
+        "vga_fmu.cosim.expect", "vga_fmu.cosim.sections", "vga_fmu.cosim.scenario",
+        "vga_fmu.cosim.algorithm", "vga_fmu.cosim.outdir", "vga_fmu.cosim.backends", "vga_fmu.cosim.fmi3",
+        "vga_fmu.cosim.locate", "vga_fmu.cosim.observers", "vga_fmu.cosim.manipulators", "vga_fmu.cosim.metrics",
+        "vga_fmu.cosim.plots", "vga_fmu.cosim.run", "vga_fmu.cosim.clitools", "vga_fmu.cosim.cli",
+        "vga_fmu.cosim.suite",
+    )),
+    ("applications", "uses of the master: contract checks and hosts, sweeps, SSP, references", (
+        "vga_fmu.contract.host", "vga_fmu.contract.behaviour", "vga_fmu.contract.cli",
+        "vga_fmu.contract.__main__", "vga_fmu.hostenv", "vga_fmu.reference", "vga_fmu.ssp",
+        "vga_fmu.sweep", "vga_fmu.sweep.spec", "vga_fmu.sweep.cache", "vga_fmu.sweep.executors",
+        "vga_fmu.sweep.ship", "vga_fmu.sweep.plot", "vga_fmu.sweep.points", "vga_fmu.sweep.engine",
+        "vga_fmu.sweep.report", "vga_fmu.sweep.cli",
+    )),
+    ("paper", "the paper's figures and the full-car study through the product (vga-fmu paper)", (
+        "vga_fmu.analysis", "vga_fmu.analysis.figures", "vga_fmu.analysis.power", "vga_fmu.analysis.plots",
+        "vga_fmu.analysis.paper", "vga_fmu.analysis.fullcar_runs", "vga_fmu.analysis.fullcar_tables",
+    )),
+    ("cli", "the vga-fmu command", (
+        "vga_fmu.cli", "vga_fmu.__main__",
+    )),
+)
+
+PACKAGE = "vga_fmu"
+SOURCE = Path(__file__).resolve().parent
+
+
+def layer_of(layers=LAYERS) -> dict[str, int]:
+    """Module name -> index of its layer in ``layers`` (ValueError for a module in two layers)."""
+    out: dict[str, int] = {}
+    for i, (name, _what, modules) in enumerate(layers):
+        for m in modules:
+            if m in out:
+                raise ValueError(f"{m} is in two layers: {layers[out[m]][0]} and {name}")
+            out[m] = i
+    return out
+
+
+def modules(source: Path = SOURCE) -> dict[str, Path]:
+    """Module name -> file of every module of the package's source tree."""
+    out = {}
+    for path in sorted(source.rglob("*.py")):
+        parts = list(path.relative_to(source.parent).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts.pop()
+        out[".".join(parts)] = path
+    return out
+
+
+def _absolute(module: str, is_package: bool, node: ast.ImportFrom) -> str:
+    if node.level == 0:
+        return node.module or ""
+    base = module.split(".") if is_package else module.split(".")[:-1]
+    base = base[:len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def import_graph(source: Path = SOURCE):
+    """The package's imports, read from the source with :mod:`ast` (module level and inside functions,
+    relative imports resolved).
+
+    Returns ``(edges, private)``: ``edges`` maps each module to ``{imported module: [line, ...]}``
+    (``from a import b`` is an import of ``a.b`` when that is a module, of ``a`` otherwise);
+    ``private`` lists ``(module, line, "other.module._name")`` for each use of another module's
+    private name, by ``from other import _name`` or by ``other._name`` on an imported module.
+    """
+    mods = modules(source)
+    edges: dict[str, dict[str, list[int]]] = {m: {} for m in mods}
+    private: list[tuple[str, int, str]] = []
+    for mod, path in mods.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+        is_package = path.name == "__init__.py"
+        bound: dict[str, str] = {}  # local name -> vga_fmu module it is bound to
+
+        def add(target: str, line: int) -> None:
+            if target != mod:
+                edges[mod].setdefault(target, []).append(line)
+
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                for a in node.names:
+                    if a.name == PACKAGE or a.name.startswith(PACKAGE + "."):
+                        add(a.name, node.lineno)
+                        if a.asname:
+                            bound[a.asname] = a.name
+                        else:
+                            bound.setdefault(PACKAGE, PACKAGE)
+            elif isinstance(node, ast.ImportFrom):
+                base = _absolute(mod, is_package, node)
+                if not (base == PACKAGE or base.startswith(PACKAGE + ".")):
+                    continue
+                for a in node.names:
+                    sub = f"{base}.{a.name}"
+                    if sub in mods:
+                        add(sub, node.lineno)
+                        bound[a.asname or a.name] = sub
+                        if _private(a.name):
+                            private.append((mod, node.lineno, sub))
+                    else:
+                        add(base, node.lineno)
+                        if _private(a.name) and base != mod:
+                            private.append((mod, node.lineno, f"{base}.{a.name}"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and _private(node.attr):
+                owner = _dotted(node.value, bound)
+                if owner is not None and owner != mod and owner in mods:
+                    private.append((mod, node.lineno, f"{owner}.{node.attr}"))
+    return edges, private
+
+
+def _dotted(node, bound: dict[str, str]) -> str | None:
+    """The vga_fmu module an expression ``a.b.c`` names, through the names bound by imports."""
+    if isinstance(node, ast.Name):
+        return bound.get(node.id)
+    if isinstance(node, ast.Attribute):
+        owner = _dotted(node.value, bound)
+        return None if owner is None else f"{owner}.{node.attr}"
+    return None
+
+
+def cycles(edges: dict[str, dict[str, list[int]]]) -> list[list[str]]:
+    """Each import circle as a chain ``[a, b, ..., a]``: one per strongly connected component
+    of more than one module (Tarjan), the shortest circle through its first module."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    comps: list[list[str]] = []
+
+    def visit(v: str) -> None:  # the package's graph is shallow: recursion is fine
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in edges.get(v, {}):
+            if w not in edges:
+                continue
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                comps.append(sorted(comp))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    out = []
+    for comp in comps:
+        inside = set(comp)
+        start = comp[0]
+        prev = {start: None}
+        queue = [start]
+        chain = None
+        while queue and chain is None:  # breadth first: the shortest way back to start
+            v = queue.pop(0)
+            for w in sorted(edges[v]):
+                if w == start:
+                    chain = [start]
+                    while v is not None:
+                        chain.insert(1, v)
+                        v = prev[v]
+                    chain = chain[1:] + [start]
+                    break
+                if w in inside and w not in prev:
+                    prev[w] = v
+                    queue.append(w)
+        out.append(chain)
+    return out
+
+
+def up_imports(edges: dict[str, dict[str, list[int]]], layers=LAYERS) -> list[str]:
+    """Each import of a module in a higher layer, as ``"a (layer) -> b (layer), line N"``."""
+    layer = layer_of(layers)
+    out = []
+    for mod in sorted(edges):
+        for target, lines in sorted(edges[mod].items()):
+            if target in layer and mod in layer and layer[target] > layer[mod]:
+                out.append(f"{mod} ({layers[layer[mod]][0]}) -> {target} ({layers[layer[target]][0]}), "
+                           f"line {lines[0]}")
+    return out
+
+
+def main() -> int:
+    edges, private = import_graph()
+    layer = layer_of()
+    missing = sorted(set(edges) - set(layer))
+    gone = sorted(set(layer) - set(edges))
+    found = {
+        "modules in no layer": missing,
+        "layer entries without a module": gone,
+        "import circles": [" -> ".join(c) for c in cycles(edges)],
+        "imports up the layers": up_imports(edges),
+        "private names of other modules": [f"{m}, line {n}: {name}" for m, n, name in sorted(private)],
+    }
+    for what, items in found.items():
+        print(f"{what}: {len(items)}")
+        for item in items:
+            print(f"  {item}")
+    return 1 if any(found.values()) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,44 @@
+"""``vga-fmu build`` (and build_fmus.py): build the FMUs, FMI 2.0 (:mod:`.build`) or FMI 3.0
+(:mod:`.build3`), then validate them with fmpy."""
+
+from __future__ import annotations
+
+import sys
+
+from .build import DEFAULT_OUT, build_all
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description="Build the vga-fmu FMUs")
+    ap.add_argument("names", nargs="*", help="FMU contract names (default: all)")
+    ap.add_argument("-o", "--out", default=None,
+                    help="output folder: the FMUs are written into it (default: ./fmus, with --fmi 3 ./fmus/fmi3)")
+    ap.add_argument("-f", "--force", action="store_true", help="rebuild even if up to date")
+    ap.add_argument("--no-validate", action="store_true", help="skip fmpy validation")
+    ap.add_argument("--fmi", choices=("2", "3"), default="2",
+                    help="FMI version: 2 (default) or 3 (FMI 3.0 from the same definitions; vga_fmu.fmi.build3)")
+    ap.add_argument("-q", "--quiet", action="store_true", help="print only problems and the last line")
+    args = ap.parse_args(argv)
+    say = (lambda _msg: None) if args.quiet else print
+    if args.fmi == "3":
+        from .build3 import build_all as build_all3, default_out
+
+        paths = build_all3(args.out if args.out is not None else default_out(), args.names or None, args.force,
+                           progress=say)
+    else:
+        paths = build_all(args.out if args.out is not None else DEFAULT_OUT, args.names or None, args.force,
+                          progress=say)
+    if not args.no_validate:
+        from fmpy.validation import validate_fmu
+
+        bad = 0
+        for p in paths:
+            problems = validate_fmu(str(p))
+            for pr in problems:
+                print(f"{p.name}: {pr}", file=sys.stderr)
+            bad += len(problems)
+        print(f"validated {len(paths)} FMU(s): {bad} problem(s)")
+        return 1 if bad else 0
+    return 0

@@ -1,0 +1,100 @@
+"""The package's structure, read from its source: one direction of imports, no circle, no private
+name used across modules (vga_fmu._layers holds the layer table; CONTRIBUTING.md, "Layers").
+
+Imports at module level and inside functions count alike, relative ones resolved: a function-level
+import of a module above is still a dependency on it.
+"""
+
+import textwrap
+
+import pytest
+
+from vga_fmu import _layers as L
+
+pytestmark = pytest.mark.unit
+
+#: uses of another module's private name that stay, each with its reason (empty: none stays)
+PRIVATE_ALLOWED: dict[tuple[str, str], str] = {}
+
+
+@pytest.fixture(scope="module")
+def graph():
+    return L.import_graph()
+
+
+def test_every_module_is_in_exactly_one_layer(graph):
+    edges, _ = graph
+    layer = L.layer_of()  # raises for a module listed twice
+    assert sorted(set(edges) - set(layer)) == [], "modules in no layer of vga_fmu._layers.LAYERS"
+    assert sorted(set(layer) - set(edges)) == [], "layer entries that name no module"
+
+
+def test_no_import_circle(graph):
+    edges, _ = graph
+    found = [" -> ".join(chain) for chain in L.cycles(edges)]
+    assert found == [], "import circles:\n" + "\n".join(found)
+
+
+def test_no_import_up_the_layers(graph):
+    edges, _ = graph
+    found = L.up_imports(edges)
+    assert found == [], "imports of a higher layer:\n" + "\n".join(found)
+
+
+def test_no_private_name_of_another_module(graph):
+    _, private = graph
+    found = sorted(f"{mod}, line {line}: {name}" for mod, line, name in private
+                   if (mod, name) not in PRIVATE_ALLOWED)
+    assert found == [], "private names used by another module:\n" + "\n".join(found)
+    used = {(mod, name) for mod, _, name in private}
+    assert sorted(set(PRIVATE_ALLOWED) - used) == [], "allowed private uses that are gone: drop them"
+
+
+# --- the reader itself, on a package made for it -----------------------------------------------
+
+def _package(root, files: dict):
+    for rel, text in files.items():
+        path = root / "vga_fmu" / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(textwrap.dedent(text))
+    return root / "vga_fmu"
+
+
+def test_the_reader_finds_circles_up_imports_and_private_names(tmp_path):
+    src = _package(tmp_path, {
+        "__init__.py": "",
+        "low.py": """\
+            def f():
+                from .pkg import high  # inside a function, relative: still an import
+                return high
+            """,
+        "pkg/__init__.py": "from ..low import f\n",
+        "pkg/high.py": """\
+            import vga_fmu.low as lo
+            from vga_fmu.pkg import _hidden_module
+            from . import _own
+            from ..low import _secret, __doc__
+
+            def g():
+                return lo._other + lo.__name__
+            """,
+        "pkg/_hidden_module.py": "",
+        "pkg/_own.py": "",
+        "alone.py": "import os\n",
+    })
+    edges, private = L.import_graph(src)
+    assert set(edges) == {"vga_fmu", "vga_fmu.low", "vga_fmu.pkg", "vga_fmu.pkg.high", "vga_fmu.pkg._hidden_module",
+                          "vga_fmu.pkg._own", "vga_fmu.alone"}
+    assert edges["vga_fmu.low"] == {"vga_fmu.pkg.high": [2]}
+    assert set(edges["vga_fmu.pkg.high"]) == {"vga_fmu.low", "vga_fmu.pkg._hidden_module", "vga_fmu.pkg._own"}
+    assert L.cycles(edges) == [["vga_fmu.low", "vga_fmu.pkg.high", "vga_fmu.low"]]
+    layers = (("bottom", "", ("vga_fmu", "vga_fmu.low", "vga_fmu.alone")),
+              ("top", "", ("vga_fmu.pkg", "vga_fmu.pkg.high", "vga_fmu.pkg._hidden_module", "vga_fmu.pkg._own")))
+    assert L.up_imports(edges, layers) == ["vga_fmu.low (bottom) -> vga_fmu.pkg.high (top), line 2"]
+    assert sorted(name for _, _, name in private) == [
+        "vga_fmu.low._other", "vga_fmu.low._secret", "vga_fmu.pkg._hidden_module", "vga_fmu.pkg._own"]
+
+
+def test_a_module_in_two_layers_is_refused():
+    with pytest.raises(ValueError, match="vga_fmu.x is in two layers: a and b"):
+        L.layer_of((("a", "", ("vga_fmu.x",)), ("b", "", ("vga_fmu.x",))))
