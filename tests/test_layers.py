@@ -98,3 +98,10 @@ def test_the_reader_finds_circles_up_imports_and_private_names(tmp_path):
 def test_a_module_in_two_layers_is_refused():
     with pytest.raises(ValueError, match="vga_fmu.x is in two layers: a and b"):
         L.layer_of((("a", "", ("vga_fmu.x",)), ("b", "", ("vga_fmu.x",))))
+
+
+def test_contributing_names_the_layers_in_order():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "CONTRIBUTING.md").read_text()
+    assert " -> ".join(name for name, _, _ in L.LAYERS) in text

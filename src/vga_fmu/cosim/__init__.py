@@ -13,8 +13,10 @@ One module per concern, in the manner of fmpy and libcosim:
 * :mod:`.algorithm`: Gauss-Seidel / Jacobi stepping, multi-rate, delays;
 * :mod:`.observers`: recording; :mod:`.manipulators`: timed events;
 * :mod:`.backends`: ``fmu`` (fmpy) and ``direct`` (in-process) components;
+  :mod:`.fmi3`: FMI 3.0 FMUs; :mod:`.locate`: where a run's FMUs are and which class runs each;
 * :mod:`.metrics`, :mod:`.plots`: the summary and the figures;
-* :mod:`.run`: :func:`run_scenario`, the one entry point.
+* :mod:`.run`: :func:`run_scenario`, the one entry point;
+* :mod:`.cli`, :mod:`.suite`: ``vga-fmu run``, ``validate``, ``info``, ``test``, over :mod:`.clitools`.
 
 Imports numpy, PyYAML and fmpy: not bundled into the FMUs' use.
 """

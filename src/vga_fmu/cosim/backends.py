@@ -25,7 +25,7 @@ returns discard, error or fatal (fmpy raises ``FMICallException``) stops the
 run with a :class:`CosimError` naming component, time, call and those messages.
 
 ``direct`` backend: the same slave classes that the contract FMUs are built
-from (:func:`vga_fmu.fmi.build.slave_class`), instantiated in this process and
+from (:func:`vga_fmu.fmi.models.slave_class`), instantiated in this process and
 called through the same ``set_real`` / ``get_real`` / ``do_step`` methods that
 pythonfmu calls inside an FMU: the same library objects (Kinematics, Drive,
 controllers) with the same checks and messages, without the FMI C layer, the
