@@ -103,3 +103,74 @@ def test_build_out_dir_is_the_folder_for_fmi_3(tmp_path):
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "x" / "VgaKinematics.fmu").is_file() and not (tmp_path / "x" / "fmi3").exists()
     assert p.stdout.strip().splitlines() == ["validated 1 FMU(s): 0 problem(s)"]
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("cmd", ["run", "test", "build"])
+def test_long_commands_take_verbose(cmd):
+    sp = dict(_subparsers(make_parser()))[cmd]
+    assert any("-v" in a.option_strings for a in sp._actions)
+
+
+def _short(tmp_path, name="force_step"):
+    import yaml
+
+    doc = yaml.safe_load((SCEN / f"{name}.yaml").read_text())
+    doc["simulation"]["stop_time"] = 0.02
+    for m in doc.get("summary", {}).values():  # the metrics' windows inside the short run
+        if isinstance(m, dict):
+            m.pop("from", None)
+            m.pop("to", None)
+    doc.pop("expect", None)
+    doc["expect"] = {"peak_force": {"min": 0.0, "reason": "a check for the test command to run"}}
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
+
+
+@pytest.mark.unit
+def test_run_and_test_verbose_show_components_delays_and_metric_definitions(tmp_path, capsys):
+    path = _short(tmp_path)
+    assert main(["run", str(path), "-b", "direct", "-q", "--no-plots", "--out", str(tmp_path / "a")]) == 0
+    plain = capsys.readouterr().out
+    assert "components, in stepping order" not in plain and "max of kinematics.F_act" not in plain
+    assert main(["run", str(path), "-b", "direct", "-q", "-v", "--no-plots", "--out", str(tmp_path / "b")]) == 0
+    out = capsys.readouterr().out
+    for needle in ("components, in stepping order (gauss-seidel):", "    kinematics   VgaKinematics, every 0.0004 s (x4)",
+                   "connections and their delays:", "kinematics.F_act -> force.F_act: none",
+                   "wall time: build and load", "max of kinematics.F_act over t = 0 .. 0.02 s"):
+        assert needle in out, (needle, out)
+    assert main(["test", str(path), "-b", "direct", "-q"]) == 0
+    plain = capsys.readouterr().out
+    assert "metrics:" not in plain and "PASS   expect.peak_force" in plain
+    assert main(["test", str(path), "-b", "direct", "-q", "-v"]) == 0
+    out = capsys.readouterr().out
+    assert "  metrics:" in out and "max of kinematics.F_act" in out and "    PASS   expect.peak_force" in out
+    assert "connections and their delays:" in out
+
+
+@pytest.mark.unit
+def test_sweep_quiet_prints_no_progress(tmp_path, capsys):
+    import yaml
+
+    spec = tmp_path / "kin.yaml"
+    spec.write_text(yaml.safe_dump({"name": "kin", "point": "vga_fmu.sweep:kinematics_point",
+                                    "grid": {"alpha_deg": [0.0, 15.0], "gamma_deg": [-30.0, 30.0]}}))
+    assert main(["sweep", str(spec), "-q", "--workers", "1", "--out", str(tmp_path / "o")]) == 0
+    cap = capsys.readouterr()
+    assert cap.err == "", cap.err
+    assert "(4 points: 4 run, 0 from cache)" in cap.out
+
+
+@pytest.mark.fmu
+def test_build_verbose_describes_each_fmu(tmp_path):
+    import hashlib
+
+    out = tmp_path / "x"
+    p = subprocess.run([sys.executable, "-m", "vga_fmu", "build", "-v", "-o", str(out), "VgaKinematics"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    digest = hashlib.sha256((out / "VgaKinematics.fmu").read_bytes()).hexdigest()[:12]
+    line = [ln for ln in p.stdout.splitlines() if ln.startswith("  VgaKinematics.fmu: ")]
+    assert len(line) == 1, p.stdout
+    assert f"sha256 {digest}, FMI 2.0, per-step code: " in line[0] and line[0].endswith(", 0 validation problem(s)")

@@ -13,10 +13,11 @@ def _cmd_build(args) -> int:
         from .fmi.standalone import main as standalone_main
 
         return standalone_main(list(args.names) + (["--out", args.out] if args.out else []) + ["--fmi", args.fmi]
-                               + (["--force"] if args.force else []))
+                               + (["--force"] if args.force else []) + (["--verbose"] if args.verbose else []))
 
     argv = (list(args.names) + (["--out", args.out] if args.out else []) + ["--fmi", args.fmi]
-            + (["--force"] if args.force else []) + (["--quiet"] if args.quiet else []))
+            + (["--force"] if args.force else []) + (["--quiet"] if args.quiet else [])
+            + (["--verbose"] if args.verbose else []))
     return build_main(argv)
 
 
@@ -37,6 +38,8 @@ def make_parser(prog: str = "vga-fmu") -> argparse.ArgumentParser:
                    help="FMUs that carry their own Python runtime, for hosts without Python "
                         "(default folder: fmus/standalone, with --fmi 3: fmus/fmi3/standalone)")
     b.add_argument("-q", "--quiet", action="store_true", help="print only problems and the last line")
+    b.add_argument("-v", "--verbose", action="store_true",
+                   help="also each FMU's size, SHA-256, FMI version, per-step code and validation problems")
     b.set_defaults(func=_cmd_build)
     from .cosim.cli import add_parser as add_cosim  # run, validate, info
 

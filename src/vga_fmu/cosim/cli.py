@@ -160,7 +160,6 @@ def cmd_run(args) -> int:
 
 def _run(args) -> int:
     from . import CosimError, ScenarioError, load_scenario, run_scenario
-    from ..report import unit_text
     from .outdir import OutputError, check_out_dir
 
     try:
@@ -198,14 +197,76 @@ def _run(args) -> int:
     print(f"{sc.name}: {s['backend']} backend, {s['algorithm']}, step {sc.step:g} s, "
           f"stop {sc.stop_time:g} s, {rtf_text(s['real_time_factor'])}")
     print(f"  per-step code: {s['provenance']['per_step_code']}")
-    for name, value in res.metrics.items():
-        unit = unit_text(s["metric_definitions"][name]["unit"])
-        if isinstance(value, dict):  # an energy split: one line per term
-            print(f"  {name}: " + ", ".join(f"{k} {v:.6g}" for k, v in value.items()) + f" [{unit}]")
-            continue
-        print(f"  {name:32s} {value:12.6g} {unit}")
+    if getattr(args, "verbose", False):
+        for line in verbose_lines(s):
+            print(line)
+    print_metrics(res.metrics, s["metric_definitions"], verbose=getattr(args, "verbose", False))
     print(f"wrote {', '.join(str(f) for f in res.files)}")
     return _report_expectations(res.expectations)
+
+
+def _shown_path(path) -> str:
+    """A file path relative to the working directory where it lies below it, else as it is."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except (ValueError, OSError):
+        return str(path)
+
+
+def verbose_lines(summary: dict) -> list:
+    """The lines ``run -v`` / ``test -v`` add about a run: each component in stepping order (its FMU or
+    class, GUID, rate, parameters set), each connection's delay, the wall times."""
+    comps, fmus = summary.get("components", {}), summary.get("provenance", {}).get("fmus", {})
+    multiples = summary.get("step_multiples", {})
+    step = summary.get("step") or 0.0
+    lines = [f"  components, in stepping order ({summary.get('algorithm')}):"]
+    for name in summary.get("order", list(comps)):
+        c, f = comps.get(name, {}), fmus.get(name, {})
+        what = _shown_path(f.get("file") or c.get("fmu") or c.get("class") or "?")
+        k = multiples.get(name, 1)
+        rate = f"every {k * step:g} s" + (f" (x{k})" if k > 1 else "")
+        lines.append(f"    {name:12s} {what}" + (f", guid {f['guid']}" if f.get("guid") else "") + f", {rate}")
+        if c.get("parameters"):
+            lines.append("      parameters: " + ", ".join(f"{k}={v}" for k, v in c["parameters"].items()))
+    delays = summary.get("connection_delays", {})
+    if delays:
+        lines.append("  connections and their delays:")
+        lines += [f"    {conn}: {d}" for conn, d in delays.items()]
+    for ev in summary.get("events_applied", []):
+        lines.append(f"  event applied: {ev}")
+    lines.append(f"  wall time: build and load {summary.get('wall_time_build_s', 0.0):.2f} s, "
+                 f"run {summary.get('wall_time_run_s', 0.0):.2f} s, total {summary.get('wall_time_total_s', 0.0):.2f} s"
+                 f" (Python {summary.get('python', '?')})")
+    return lines
+
+
+def _definition_text(d: dict) -> str:
+    """What a metric measures, from its definition in summary.json: kind, of what, the window."""
+    window = ""
+    if d.get("from") is not None or d.get("to") is not None:
+        window = f" over t = {d.get('from', 0):g} .. " + ("end" if d.get("to") is None else f"{d['to']:g}") + " s"
+    of = d.get("of", "?")
+    if isinstance(of, dict):
+        of = ", ".join(f"{k}: {v}" for k, v in of.items())
+    elif isinstance(of, (list, tuple)):
+        of = ", ".join(map(str, of))
+    per = f", divided by {d['divide_by']}" if d.get("divide_by") not in (None, 1, 1.0) else ""
+    return f"{d.get('kind', '?')} of {of}{window}{per}"
+
+
+def print_metrics(metrics: dict, definitions: dict, verbose: bool = False, indent: str = "  ") -> None:
+    """One line per metric (value and unit; ``verbose``: and what it measures); an energy split one line."""
+    from ..report import unit_text
+
+    for name, value in metrics.items():
+        d = definitions.get(name, {})
+        unit = unit_text(d.get("unit", ""))
+        if isinstance(value, dict):  # an energy split: one line per term
+            print(f"{indent}{name}: " + ", ".join(f"{k} {v:.6g}" for k, v in value.items()) + f" [{unit}]")
+        else:
+            print(f"{indent}{name:32s} {value:12.6g} {unit}")
+        if verbose and d:
+            print(f"{indent}    {_definition_text(d)}")
 
 
 def _report_expectations(results) -> int:
@@ -343,6 +404,9 @@ def add_run_options(p, set_help: str = "override, e.g. drive.friction=false, sim
     p.add_argument("--no-plots", action="store_true", help=plots_help)
     p.add_argument("-q", "--quiet", action="store_true",
                    help="no progress, build or per-step code lines: only the results")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="also each component (its FMU, GUID, rate, parameters), the connections' delays, "
+                        "the wall times and what each metric measures")
 
 
 def add_parser(sub) -> None:

@@ -33,6 +33,8 @@ class ScenarioReport:
     results: list = field(default_factory=list)
     readable: bool = True
     seconds: float = 0.0
+    summary: dict = field(default_factory=dict)  # the run's summary.json content (empty if it did not run)
+    metrics: dict = field(default_factory=dict)
 
 
 def collect(paths) -> tuple[list[Path], list[ScenarioReport]]:
@@ -90,14 +92,20 @@ def run_one(path: Path, *, backend="fmu", overrides=None, out_dir=None, fmu_dir=
                                    seconds=rep.seconds / len(sc.expectations)) for x in sc.expectations]
         return rep
     rep.seconds = time.perf_counter() - t0
+    rep.summary, rep.metrics = res.summary, res.metrics
     share = rep.seconds / len(res.expectations)  # the run's time, shared by its checks (JUnit times)
     rep.results = [CheckResult(r.name, r.status, r.value, r.bound, r.message, share) for r in res.expectations]
     return rep
 
 
 def run_all(paths, *, backend="fmu", overrides=None, out=None, fmu_dir=None, plots=False, quiet=False,
-            stream=sys.stdout) -> tuple[list[ScenarioReport], int]:
-    """Run every scenario under ``paths``, printing as it goes; (reports, exit status)."""
+            verbose=False, stream=None) -> tuple[list[ScenarioReport], int]:
+    """Run every scenario under ``paths``, printing as it goes; (reports, exit status).
+
+    ``quiet``: no progress or per-step code lines; ``verbose``: also each run's components, connection
+    delays, wall times and metrics (what ``vga-fmu run -v`` prints).
+    """
+    stream = sys.stdout if stream is None else stream  # the one of the moment (a redirected stdout)
     files, reports = collect(paths)
     for r in reports:
         _print(r, stream)
@@ -115,7 +123,7 @@ def run_all(paths, *, backend="fmu", overrides=None, out=None, fmu_dir=None, plo
         rep = run_one(f, backend=backend, overrides=overrides, out_dir=out_dir, fmu_dir=fmu_dir, plots=plots,
                       progress=not quiet, log=log)
         reports.append(rep)
-        _print(rep, stream)
+        _print(rep, stream, verbose=verbose)
     every = [r for rep in reports for r in rep.results]
     print(summary_line(every, time.perf_counter() - t0), file=stream)
     if any(not rep.readable for rep in reports):
@@ -123,12 +131,28 @@ def run_all(paths, *, backend="fmu", overrides=None, out=None, fmu_dir=None, plo
     return reports, EXIT_PASS if all(r.ok for r in every) else EXIT_FAIL
 
 
-def _print(rep: ScenarioReport, stream) -> None:
+def _print(rep: ScenarioReport, stream, verbose: bool = False) -> None:
     print(f"{rep.path} ({rep.name}" + (f", {rep.seconds:.1f} s)" if rep.seconds else ")"), file=stream)
     from ..report import joules_text
 
+    if verbose and rep.summary:
+        from contextlib import redirect_stdout
+
+        from .cli import print_metrics, rtf_text, verbose_lines
+
+        s = rep.summary
+        print(f"  {s['backend']} backend, step {s['step']:g} s, stop {s['stop_time']:g} s, "
+              f"{rtf_text(s['real_time_factor'])}; per-step code: {s['provenance']['per_step_code']}", file=stream)
+        for line in verbose_lines(s):
+            print(line, file=stream)
+        print("  metrics:", file=stream)
+        with redirect_stdout(stream):
+            print_metrics(rep.metrics, s["metric_definitions"], verbose=True, indent="    ")
+        print("  expectations:", file=stream)
+
+    pad = "    " if verbose and rep.summary else "  "
     for r in rep.results:
-        print(f"  {joules_text(format_line(r))}", file=stream)
+        print(f"{pad}{joules_text(format_line(r))}", file=stream)
     stream.flush()
 
 
@@ -153,7 +177,7 @@ def _test(args, overrides) -> int:
         return EXIT_UNCHECKABLE
     reports, status = run_all(args.paths, backend=args.backend, overrides=overrides, out=args.out,
                               fmu_dir=args.fmu_dir, plots=not args.no_plots and args.out is not None,
-                              quiet=args.quiet)
+                              quiet=args.quiet, verbose=args.verbose)
     if args.junit:
         print(f"wrote {write_junit(args.junit, [(rep.name, rep.results) for rep in reports])}")
     return status

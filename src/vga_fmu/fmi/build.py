@@ -31,6 +31,7 @@ import ast
 import hashlib
 import importlib
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -387,6 +388,23 @@ def build_all(out_dir: str | Path = DEFAULT_OUT, names=None, force: bool = False
     return paths
 
 
+def describe(path, problems: int | None = None) -> str:
+    """One line about a built FMU for ``vga-fmu build -v``: size, SHA-256 (first 12 hex digits), FMI
+    version, the per-step code it runs on this interpreter and, if given, its validation problems."""
+    import zipfile
+
+    from ..compiled import fmu_status
+
+    path = Path(path)
+    data = path.read_bytes()
+    with zipfile.ZipFile(path) as z:
+        head = z.read("modelDescription.xml")[:400].decode("utf-8", "replace")
+    m = re.search(r'fmiVersion="([^"]+)"', head)
+    line = (f"  {path.name}: {len(data) / 1e6:.2f} MB, sha256 {hashlib.sha256(data).hexdigest()[:12]}, "
+            f"FMI {m.group(1) if m else '?'}, per-step code: {fmu_status(path)}")
+    return line + ("" if problems is None else f", {problems} validation problem(s)")
+
+
 def main(argv=None) -> int:
     import argparse
 
@@ -399,6 +417,8 @@ def main(argv=None) -> int:
     ap.add_argument("--fmi", choices=("2", "3"), default="2",
                     help="FMI version: 2 (default) or 3 (FMI 3.0 from the same definitions; vga_fmu.fmi.build3)")
     ap.add_argument("-q", "--quiet", action="store_true", help="print only problems and the last line")
+    ap.add_argument("-v", "--verbose", action="store_true",
+                    help="also each FMU's size, SHA-256, FMI version, per-step code and validation problems")
     args = ap.parse_args(argv)
     say = (lambda _msg: None) if args.quiet else print
     if args.fmi == "3":
@@ -418,6 +438,11 @@ def main(argv=None) -> int:
             for pr in problems:
                 print(f"{p.name}: {pr}", file=sys.stderr)
             bad += len(problems)
+            if args.verbose:
+                print(describe(p, len(problems)))
         print(f"validated {len(paths)} FMU(s): {bad} problem(s)")
         return 1 if bad else 0
+    if args.verbose:
+        for p in paths:
+            print(describe(p))
     return 0

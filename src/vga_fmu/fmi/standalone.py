@@ -373,6 +373,8 @@ def main(argv=None) -> int:
                          "fmus/fmi3/standalone)")
     ap.add_argument("--fmi", choices=("2", "3"), default="2")
     ap.add_argument("-f", "--force", action="store_true", help="rebuild the ordinary FMUs too")
+    ap.add_argument("-v", "--verbose", action="store_true",
+                    help="also each FMU's size, SHA-256, FMI version, per-step code and validation problems")
     args = ap.parse_args(argv)
     ordinary = Path("fmus") / "fmi3" if args.fmi == "3" else Path("fmus")  # the ordinary builds they come from
     out = Path(args.out) if args.out is not None else default_out(ordinary)
@@ -385,8 +387,13 @@ def main(argv=None) -> int:
 
     bad = 0
     for p in paths:
-        for pr in validate_fmu(str(p)):
+        problems = validate_fmu(str(p))
+        for pr in problems:
             print(f"{p.name}: {pr}", file=sys.stderr)
-            bad += 1
+        bad += len(problems)
+        if args.verbose:
+            from .build import describe
+
+            print(describe(p, len(problems)))
     print(f"validated {len(paths)} standalone FMU(s): {bad} problem(s)")
     return 1 if bad else 0

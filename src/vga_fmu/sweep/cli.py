@@ -54,7 +54,7 @@ def _main(args) -> int:
         print(f"{args.sweep}: --workers: must be at least 1, got {args.workers}", file=sys.stderr)
         return 2
     try:
-        res = run(sweep, out, workers=args.workers, dask=args.dask)
+        res = run(sweep, out, workers=args.workers, dask=args.dask, progress=not getattr(args, "quiet", False))
     except OutputError as e:  # refused before anything ran: another sweep's folder, or one being written now
         print(f"{args.sweep}: --out: {e}", file=sys.stderr)
         return 2
@@ -83,4 +83,6 @@ def add_parser(sub) -> None:
     s.add_argument("--allow-import", action="store_true",
                    help="let the sweep file name a point function outside vga-fmu's own (imports and runs "
                         "that module's code: only for sweep files you trust)")
+    s.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar: only the table's and the plot's lines and the points that failed")
     s.set_defaults(func=main)
