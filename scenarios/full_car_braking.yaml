@@ -84,7 +84,7 @@ plots:
     title: "0.6 g braking: electrical power per corner (mean over each 1 ms step)"
     panels:
       - {y: [vga_FL.P_elec, vga_FR.P_elec, vga_RL.P_elec, vga_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "VGA power [W]", title: "VGA", yscale: clipped}
-      - {y: [em_FL.P_elec, em_FR.P_elec, em_RL.P_elec, em_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "EM power [W]", title: "EM (negative: regenerated)"}
+      - {y: [em_FL.P_elec, em_FR.P_elec, em_RL.P_elec, em_RR.P_elec], labels: [FL, FR, RL, RR], ylabel: "EM power [W]", title: "EM"}
   - file: braking_energy.png
     title: "0.6 g braking: energy per corner, VGA vs EM"
     panels:

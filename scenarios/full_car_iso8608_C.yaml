@@ -155,7 +155,7 @@ plots:
       - {y: [passive.a_seat, car.a_seat, em_car.a_seat], labels: [passive, VGA, EM], ylabel: "seat acceleration [m/s2]", window: [6.0, 8.0]}
       - {y: [passive.a_seat, car.a_seat, em_car.a_seat], labels: [passive, VGA, EM], ylabel: "seat acceleration [m/s2]", show: psd, from: 2.0, fmax: 30.0}
       - {y: [passive.a_seat, car.a_seat, em_car.a_seat], labels: [passive, VGA, EM], ylabel: "seat acceleration [m/s2]", show: running_wk_rms, from: 2.0}
-      - {y: [passive.travel_FL, car.travel_FL, em_car.travel_FL], labels: [passive, VGA, EM], ylabel: "travel FL [m]", show: running_rms, from: 2.0}
+      - {y: [passive.travel_FL, car.travel_FL, em_car.travel_FL], labels: [passive, VGA, EM], ylabel: "travel FL [mm]", show: running_rms, from: 2.0}
       - {y: [passive.F_tyre_dyn_FL, car.F_tyre_dyn_FL, em_car.F_tyre_dyn_FL], labels: [passive, VGA, EM], ylabel: "dynamic tyre load FL [N]", show: running_rms, from: 2.0}
   - file: iso8608_C_energy_split.png
     title: "ISO 8608 C, 80 km/h: bus energy by term"

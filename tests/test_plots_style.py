@@ -213,3 +213,30 @@ def test_reference_png_few_large_panels_constants_in_text(fmu_paths, tmp_path):
     (note,) = S.read_plot_notes(png)
     assert note.startswith("constant over the run:") and "alpha = 0 rad (input)" in note
     assert "E_dump = 0 J (output)" in note and "saturated = 0 1 (output)" in note
+
+
+def test_numbers_on_plots_read_plainly_and_rms_scales_to_the_axis_unit(tmp_path):
+    """Bar and audit labels as a reader writes them (1020, not 1.02e+03); a running RMS in mm of a
+    travel in m is 1000 times the metric; a clipped panel names the peaks' unit."""
+    assert [S.number_text(v) for v in (1020.4, 27.7, 0.0025, -4.7e-6, 0.0, -0.013, 5385.2)] == [
+        "1020", "27.7", "0.0025", "-4.7e-6", "0", "-0.013", "5385"]
+    sc = load_scenario(ROOT / "scenarios" / "full_car_iso8608_C.yaml")
+    data = synthetic(sc, scale=1e-3)
+    from vga_fmu.cosim.plots import _clip, _panel_series
+
+    panel = next(p for plot in sc.plots for p in plot.panels if p.get("ylabel") == "travel FL [mm]")
+    t, series, _x, ylabel, _ = _panel_series(sc, data, panel)
+    assert ylabel == "RMS of travel FL [mm]"
+    values, _ = compute(sc, data)
+    assert series[1][-2] == pytest.approx(1e3 * values["travel_rms_FL_active"], rel=1e-9)
+    write_plots(sc, data, tmp_path)
+    for meta in check_axes(tmp_path / "iso8608_C_energy.png"):  # the bars' value labels
+        assert meta["texts"] and not any("e+" in txt for txt in meta["texts"]), meta["texts"]
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    x = np.linspace(0.0, 1.0, 1001)
+    y = np.zeros_like(x)
+    y[500] = 1130.0  # one short peak above the rest
+    assert _clip(ax, [y + np.sin(20 * np.pi * x)], x, " W") == "short peaks off scale: up to 1130 W at 0.5 s"
+    plt.close(fig)

@@ -103,6 +103,19 @@ def short_number(x: float, fmt: str = "g") -> str:
     return re.sub(r"e([+-])0*(\d)", lambda m: f"e{'-' if m.group(1) == '-' else ''}{m.group(2)}", format(x, fmt))
 
 
+def number_text(x: float) -> str:
+    """A value label as a reader writes it: 1020 (not 1.02e+03), 27.7, 0.0025, -4.7e-6; 0 as 0."""
+    x = float(x)
+    if x == 0.0 or not np.isfinite(x):
+        return "0" if x == 0.0 else str(x)
+    a = abs(x)
+    if a >= 1000.0:
+        return f"{x:.0f}"
+    if a >= 0.001:
+        return format(x, ".3g")
+    return short_number(x, ".1e")
+
+
 def below_floor_text(ylabel: str, floor: float, peak: float | None = None) -> str:
     """``no <quantity> (< <floor> <unit>; largest |value| <peak> <unit>: numerical noise)``: what a
     panel under its floor would have shown, as one line."""

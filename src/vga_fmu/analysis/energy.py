@@ -72,6 +72,8 @@ def plot_splits(ax, splits: dict) -> None:
     negative ones down, the bus energy as a black marker with its value and the residual in J. The
     legend lists the terms that can be seen (at least 1 % of the largest bar); the others are named
     under the axes with their largest magnitude."""
+    from ..plotstyle import number_text
+
     labels = list(splits)
     x = np.arange(len(labels))
     up, down = np.zeros(len(labels)), np.zeros(len(labels))
@@ -93,7 +95,7 @@ def plot_splits(ax, splits: dict) -> None:
     bus = [splits[lb]["bus"] for lb in labels]
     ax.plot(x, bus, "kD", label="bus energy")
     for xi, b, top, lb in zip(x, bus, up, labels):
-        ax.annotate(f"bus {b:.4g} J\nresidual {splits[lb]['residual']:.1e} J", (xi, max(top, b)),
+        ax.annotate(f"bus {number_text(b)} J\nresidual {number_text(splits[lb]['residual'])} J", (xi, max(top, b)),
                     textcoords="offset points", xytext=(0, 4), fontsize="small", ha="center", va="bottom")
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xticks(x, labels)

@@ -28,6 +28,7 @@ A y label whose unit is a multiple of the variable's (``roll [mrad]`` of a varia
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -108,9 +109,10 @@ def _panel_series(scenario, data, panel):
                 f"PSD over {t0:g}-{float(t[-1]):g} s")
     if show in ("running_rms", "running_wk_rms"):
         t0 = float(panel.get("from") or 0.0)
+        k = SCALES.get((unit, u), 1.0)  # an RMS (of a linear filter's output) scales as its signal
         out = []
         for y in ys:
-            x = data[y]
+            x = k * data[y]
             if show == "running_wk_rms":
                 from ..vehicle.comfort import weight
 
@@ -136,7 +138,7 @@ def _bars(scenario, ax, data, panel) -> None:
     names = panel["labels"] or panel["y"]
     colours = [S.series_colour(n, y, i) for i, (n, y) in enumerate(zip(names, panel["y"]))]
     bars = ax.bar(range(len(vals)), vals, color=colours)
-    ax.bar_label(bars, fmt="%.3g", fontsize="small")
+    ax.bar_label(bars, labels=[S.number_text(v) for v in vals], fontsize="small")
     ax.set_xticks(range(len(vals)), names, rotation=30, ha="right", fontsize="small")
     what = "change over the run" if panel["bars"] == "delta" else "last value"
     ax.set_ylabel(panel["ylabel"] or _label(scenario, panel["y"][0]))
@@ -159,8 +161,9 @@ def _coinciding(series) -> set[int]:
     return out
 
 
-def _clip(ax, series, x) -> str:
-    """Linear limits from the 0.5 % and 99.5 % points of all series; the title text for the peaks."""
+def _clip(ax, series, x, unit: str = "") -> str:
+    """Linear limits from the 0.5 % and 99.5 % points of all series; the title text for the peaks (their
+    values with ``unit``, the times in s)."""
     allv = np.concatenate([np.asarray(v, dtype=float) for v in series if len(v)])
     lo, hi = np.nanpercentile(allv, [0.5, 99.5])
     pad = 0.15 * (hi - lo if hi > lo else max(abs(hi), 1.0))
@@ -172,10 +175,10 @@ def _clip(ax, series, x) -> str:
     parts = []
     if top > hi:
         i = int(np.nanargmax(np.max(np.vstack([np.asarray(v, float) for v in series]), axis=0)))
-        parts.append(f"up to {top:.3g} at {float(x[i]):.3g} s")
+        parts.append(f"up to {S.number_text(top)}{unit} at {float(x[i]):.3g} s")
     if bot < lo:
         i = int(np.nanargmin(np.min(np.vstack([np.asarray(v, float) for v in series]), axis=0)))
-        parts.append(f"down to {bot:.3g} at {float(x[i]):.3g} s")
+        parts.append(f"down to {S.number_text(bot)}{unit} at {float(x[i]):.3g} s")
     return "short peaks off scale: " + ", ".join(parts)
 
 
@@ -265,7 +268,8 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
                     ax.set_yscale("symlog", linthresh=max(peak / 100.0, 1e-300))
                     _plain_ticks(ax)
                 elif panel.get("yscale") == "clipped":
-                    clipped = _clip(ax, series, x)
+                    m = re.search(r"\[([^\]]+)\]\s*$", ylabel or "")
+                    clipped = _clip(ax, series, x, f" {m.group(1)}" if m else "")
                 if (panel.get("show") or "").startswith("running"):
                     # from zero, so that the ratio of the curves reads true; the first tenth of the
                     # window (an average over few samples) does not set the scale
