@@ -79,6 +79,7 @@ TIERS = {
     "test_paper_power": "fmu",
     "test_parameter_ranges": "fmu",
     "test_parameters": "unit",
+    "test_metric_kinds": "unit",
     "test_plots_style": "unit",
     "test_reach": "fmu",
     "test_readme_commands": "fmu",

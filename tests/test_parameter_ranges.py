@@ -15,28 +15,6 @@ from vga_fmu.parameters import MAX_STEP, PARAMETERS, RANGES, check
 DOC = Path(__file__).resolve().parent.parent / "docs" / "model.md"
 
 
-def _users() -> dict:
-    from vga_fmu.fmi.build import slave_class
-    from vga_fmu.fmi.models import FMU_MODULES
-
-    out: dict = {}
-    for fmu in FMU_MODULES:
-        for name in slave_class(fmu).PARAMETERS:
-            out.setdefault(name, []).append(fmu)
-    return out
-
-
-def range_table_lines() -> list[str]:
-    """The rows of the parameter-range table of docs/model.md, "Parameter ranges"."""
-    users = _users()
-    rows = ["| parameter | FMUs | range | reason |", "|---|---|---|---|"]
-    for name, info in PARAMETERS.items():
-        lo, hi, why = info.limits
-        rows.append(f"| `{name}` | {', '.join(users.get(name, ['(library only)']))} | [{lo:g}, {hi:g}] {info.unit} "
-                    f"| {why} |")
-    return rows
-
-
 def test_every_parameter_has_a_range_holding_its_default():
     assert set(RANGES) == set(PARAMETERS)
     for name, info in PARAMETERS.items():
@@ -46,10 +24,19 @@ def test_every_parameter_has_a_range_holding_its_default():
 
 
 def test_the_ranges_are_documented():
+    """docs/model.md's "Parameter ranges" table is the generated block of every parameter's range."""
+    from vga_fmu.fmi.catalogue import parameter_ranges_table
+
     text = DOC.read_text()
-    missing = [row for row in range_table_lines() if row not in text]
-    assert not missing, ("docs/model.md, Parameter ranges, lacks these rows (range_table_lines):\n"
+    rows = parameter_ranges_table()
+    assert len(rows) == len(PARAMETERS) + 2
+    missing = [row for row in rows if row not in text]
+    assert not missing, ("docs/model.md, Parameter ranges, is stale (python -m vga_fmu.fmi.catalogue --write):\n"
                          + "\n".join(missing[:10]))
+    for name, info in PARAMETERS.items():
+        lo, hi, why = info.limits
+        (row,) = [r for r in rows if r.startswith(f"| `{name}` |")]
+        assert f"[{lo:g}, {hi:g}] {info.unit}" in row and why in row, name
 
 
 @pytest.mark.parametrize("name", sorted(PARAMETERS))

@@ -17,11 +17,100 @@ its closure (:func:`vga_fmu.analysis.energy.split`).
 t = 0. ``divide_by`` divides the result by a number or by an expression of
 parameters (start values), e.g. ``(car.m_s + car.m_u) * car.g``; ``unit``
 states the unit of the result.
+
+Each kind is one row of :data:`KINDS` (:class:`MetricKind`: its window, its function, its unit): a new
+metric is one row here; the scenario reader (:data:`METRICS`), ``vga-fmu run -v`` and the docs' list
+(docs/scenarios.md, a test holds it) follow from the table.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Callable
+
 import numpy as np
+
+
+@dataclass(frozen=True)
+class Window:
+    """What a metric function is given: the samples in the window and, for the kinds that need them,
+    the whole record."""
+
+    xs: np.ndarray  # the metric's signal in the window
+    ts: np.ndarray  # their times
+    x: np.ndarray  # the signal over the whole record
+    sel: np.ndarray  # the window as a mask of the record
+    data: np.ndarray  # the whole record (every recorded variable)
+    scenario: object
+    metric: object
+
+
+@dataclass(frozen=True)
+class MetricKind:
+    """One kind of metric: its name in a scenario's ``summary``, its window (``"half-open"``:
+    ``from <= t < to``; ``"closed"``: ``from <= t <= to``), its function of the window, the unit of the
+    result from the variable's unit, and one line of documentation."""
+
+    name: str
+    window: str
+    value: Callable[[Window], object]
+    unit: Callable[[str | None], str | None]
+    doc: str
+
+
+def _same(unit):
+    return unit
+
+
+def _integral(w: Window) -> float:
+    xs, ts = w.xs, w.ts
+    return float(np.sum(0.5 * (xs[1:] + xs[:-1]) * np.diff(ts))) if xs.size > 1 else 0.0
+
+
+def _rms_wk(w: Window) -> float:
+    from ..vehicle.comfort import weight
+
+    sc = w.scenario
+    y = weight(w.x, sc.record_interval * sc.step)[w.sel]  # filtered from t = 0
+    return float(np.sqrt(np.mean(y * y)))
+
+
+def _mean_rate(w: Window) -> float:
+    xs, ts = w.xs, w.ts
+    return float((xs[-1] - xs[0]) / (ts[-1] - ts[0])) if xs.size > 1 else float("nan")
+
+
+def _energy_split(w: Window) -> dict:
+    from ..analysis.energy import split
+
+    m = w.metric
+    return split(w.data, [r.split(".", 1)[0] for r in (getattr(m, "terms", ()) or (m.a,))], w.sel)
+
+
+#: every kind of metric, in the order the scenario reader lists them
+KINDS = {k.name: k for k in (
+    MetricKind("rms", "half-open", lambda w: float(np.sqrt(np.mean(w.xs * w.xs))), _same,
+               "root mean square over from <= t < to"),
+    MetricKind("max_abs", "half-open", lambda w: float(np.max(np.abs(w.xs))), _same,
+               "largest absolute value over from <= t < to"),
+    MetricKind("max", "half-open", lambda w: float(np.max(w.xs)), _same, "largest value over from <= t < to"),
+    MetricKind("min", "half-open", lambda w: float(np.min(w.xs)), _same, "smallest value over from <= t < to"),
+    MetricKind("mean", "half-open", lambda w: float(np.mean(w.xs)), _same, "mean over from <= t < to"),
+    MetricKind("integral", "closed", _integral, lambda u: None if u is None else f"{u}.s",
+               "trapezoidal integral over from <= t <= to"),
+    MetricKind("rms_wk", "half-open", _rms_wk, _same,
+               "RMS over from <= t < to of the signal weighted by ISO 2631-1 Wk (filtered from t = 0)"),
+    MetricKind("delta", "closed", lambda w: float(w.xs[-1] - w.xs[0]), _same,
+               "last minus first value over from <= t <= to"),
+    MetricKind("mean_rate", "closed", _mean_rate,
+               lambda u: None if u is None else {"J": "W", "m": "m/s"}.get(u, f"{u}/s"),
+               "the change over from <= t <= to divided by the time between its samples"),
+    MetricKind("energy_split", "closed", _energy_split, lambda u: "J",
+               "the energy audit (A1) of the actuators summed, a mapping of terms with the residual and "
+               "its closure"),
+)}
+#: the kinds' names, as a scenario's ``summary`` takes them
+METRICS = tuple(KINDS)
 
 
 def _unit(scenario, ref: str) -> str | None:
@@ -34,6 +123,7 @@ def compute(scenario, data: np.ndarray) -> tuple[dict, dict]:
     values, defs = {}, {}
     t = data["time"]
     for m in scenario.metrics:
+        kind = KINDS[m.kind]
         terms = getattr(m, "terms", ())
         if terms:
             x = np.sum([data[v] for v in terms], axis=0)
@@ -41,45 +131,13 @@ def compute(scenario, data: np.ndarray) -> tuple[dict, dict]:
             x = data[m.a] - data[m.b] if m.b is not None else data[m.a]
         t1 = m.t_to if m.t_to is not None else scenario.stop_time
         eps = 1e-9 * scenario.step
-        if m.kind in ("integral", "delta", "mean_rate", "energy_split"):
+        if kind.window == "closed":
             sel = (t >= m.t_from - eps) & (t <= t1 + eps)
         else:
             sel = (t >= m.t_from - eps) & (t < t1 - eps)
         xs, ts = x[sel], t[sel]
-        if xs.size == 0:
-            v = float("nan")
-        elif m.kind == "energy_split":
-            from ..analysis.energy import split
-
-            v = split(data, [r.split(".", 1)[0] for r in (terms or (m.a,))], sel)
-        elif m.kind == "rms_wk":
-            from ..vehicle.comfort import weight
-
-            y = weight(x, scenario.record_interval * scenario.step)[sel]  # filtered from t = 0
-            v = float(np.sqrt(np.mean(y * y)))
-        elif m.kind == "delta":
-            v = float(xs[-1] - xs[0])
-        elif m.kind == "mean_rate":
-            v = float((xs[-1] - xs[0]) / (ts[-1] - ts[0])) if xs.size > 1 else float("nan")
-        elif m.kind == "rms":
-            v = float(np.sqrt(np.mean(xs * xs)))
-        elif m.kind == "max_abs":
-            v = float(np.max(np.abs(xs)))
-        elif m.kind == "max":
-            v = float(np.max(xs))
-        elif m.kind == "min":
-            v = float(np.min(xs))
-        elif m.kind == "mean":
-            v = float(np.mean(xs))
-        else:  # integral
-            v = float(np.sum(0.5 * (xs[1:] + xs[:-1]) * np.diff(ts))) if xs.size > 1 else 0.0
-        unit = _unit(scenario, m.a)
-        if m.kind == "integral" and unit is not None:
-            unit = f"{unit}.s"
-        if m.kind == "energy_split":
-            unit = "J"
-        if m.kind == "mean_rate" and unit is not None:
-            unit = {"J": "W", "m": "m/s"}.get(unit, f"{unit}/s")
+        v = float("nan") if xs.size == 0 else kind.value(Window(xs, ts, x, sel, data, scenario, m))
+        unit = kind.unit(_unit(scenario, m.a))
         divide_by = getattr(m, "divide_by", None)
         if divide_by is not None:
             v = v / m.divisor

@@ -11,12 +11,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import interface as itf
+from .metrics import METRICS  # the kinds of metric: one table, vga_fmu.cosim.metrics.KINDS
 
 #: folder of the built-in wirings (``wiring: actuator``)
 WIRING_DIR = Path(__file__).resolve().parent / "wiring"
 ALGORITHMS = ("gauss-seidel", "jacobi", "osp-fixed-step")
 BACKENDS = ("fmu", "direct")
-METRICS = ("rms", "max_abs", "max", "min", "mean", "integral", "rms_wk", "delta", "mean_rate", "energy_split")
 #: what a metric takes besides its kind
 METRIC_OPTIONS = ("from", "to", "divide_by", "unit")
 SECTIONS = ("name", "description", "wiring", "components", "connections", "inputs", "simulation",
