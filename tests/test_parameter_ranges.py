@@ -31,7 +31,7 @@ def test_the_ranges_are_documented():
     rows = parameter_ranges_table()
     assert len(rows) == len(PARAMETERS) + 2
     missing = [row for row in rows if row not in text]
-    assert not missing, ("docs/model.md, Parameter ranges, is stale (python -m vga_fmu.fmi.catalogue --write):\n"
+    assert not missing, ("docs/model.md, Parameter ranges, is stale (python -m vga_fmu.docgen --write):\n"
                          + "\n".join(missing[:10]))
     for name, info in PARAMETERS.items():
         lo, hi, why = info.limits

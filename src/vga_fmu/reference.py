@@ -98,7 +98,7 @@ RECIPES = {
                        "the motor driven by 10 V sin(2 pi 5 t) without load: current, speed, friction"),
     "VgaCurrentController": Recipe(0.1, 1e-4, {"M_ref": {"sine": {"amplitude": 5.0, "frequency": 10.0}},
                                                "I": {"sine": {"amplitude": 1.0, "frequency": 10.0}}},
-                                   "a 10 Hz torque reference against a measured current lagging it"),
+                                   "a 10 Hz torque reference and a measured current in phase with it"),
     "VgaAngleController": Recipe(0.1, 1e-4, {"gamma_ref": {"sine": {"amplitude": 0.1, "frequency": 5.0}},
                                              "gamma": 0.0},
                                  "a 5 Hz arm-angle reference with the arm held at 0"),
