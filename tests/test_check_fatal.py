@@ -73,6 +73,9 @@ for k in range(3):
     print("fatal:", getattr(fmu, "fatal", None))
 fmu.close()
 print("survived")
+from vga_fmu import fatal  # the heap pythonfmu damaged at the fatal is not finalized (vga_fmu.fatal)
+assert fatal.SEEN, "the fatal was not recorded"
+fatal.end_process(0)
 """
     p = _fresh(code, tmp_path)
     assert p.returncode == 0, f"{p.returncode}\n{p.stdout}{p.stderr}"
@@ -83,3 +86,54 @@ print("survived")
     assert [x for x in lines if x.startswith("refused: FatalEarlier not instantiated: fmi2DoStep")] == lines[2:4], \
         p.stdout
     assert lines[-1] == "survived"
+
+
+MASTER_TWICE = """
+import sys
+from vga_fmu.cosim import CosimError, run_scenario
+doc = {"name": "raiser", "components": {"r": {"fmu": sys.argv[1]}}, "connections": [],
+       "simulation": {"step": 0.01, "stop_time": 0.1}, "record": {"interval": 0.01, "variables": ["r.y"]}}
+for k in range(3):
+    try:
+        run_scenario(doc, backend="fmu", plots=False)
+    except CosimError as e:
+        print(f"run {k}: stopped: {e}", flush=True)
+print("the master survived", flush=True)
+from vga_fmu import fatal
+assert len(fatal.SEEN) == 3, fatal.SEEN
+fatal.end_process(0)
+"""
+
+
+def test_the_master_makes_no_call_after_fmi2fatal_and_survives_runs_again(raiser, tmp_path):
+    """The master stops a run whose FMU returned fmi2Fatal and then calls nothing of that instance
+    (no fmi2Terminate, no fmi2FreeInstance): three runs of the raising FMU in one process all stop
+    with the fatal status named, and the process lives on (freeing it would crash it, above)."""
+    p = subprocess.run([sys.executable, "-c", MASTER_TWICE, str(raiser)], cwd=tmp_path, capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr[-2000:]
+    runs = [ln for ln in p.stdout.splitlines() if ln.startswith("run ")]
+    assert [ln.split(":", 1)[0] for ln in runs] == ["run 0", "run 1", "run 2"], p.stdout
+    assert all("at t = 0.05 s: fmi2DoStep failed with status 4 (fatal)" in ln for ln in runs), p.stdout
+    assert p.stdout.splitlines()[-1] == "the master survived"
+
+
+def test_vga_fmu_run_of_a_fatal_fmu_exits_1_not_by_a_signal(raiser, tmp_path):
+    """The command line reports the fatal and exits 1, in a process whose heap pythonfmu damaged
+    (vga_fmu.fatal.end_process), with and without a virtual environment's variables."""
+    import os
+
+    import yaml
+
+    s = tmp_path / "raiser.yaml"
+    s.write_text(yaml.safe_dump({"name": "raiser", "components": {"r": {"fmu": str(raiser)}}, "connections": [],
+                                 "simulation": {"step": 0.01, "stop_time": 0.1},
+                                 "record": {"interval": 0.01, "variables": ["r.y"]}}))
+    venv = str(Path(sys.executable).parent.parent)
+    for env in (dict(os.environ), dict(os.environ, VIRTUAL_ENV=venv, VIRTUAL_ENV_PROMPT="(.venv) ",
+                                        PATH=f"{Path(sys.executable).parent}:{os.environ.get('PATH', '')}")):
+        for _ in range(3):
+            p = subprocess.run([sys.executable, "-m", "vga_fmu", "run", str(s), "--out", str(tmp_path / "o"), "-q"],
+                               cwd=tmp_path, capture_output=True, text=True, timeout=300, env=env)
+            assert p.returncode == 1, (p.returncode, p.stderr[-2000:])
+            assert "fmi2DoStep failed with status 4 (fatal)" in p.stderr and "no results written" in p.stderr

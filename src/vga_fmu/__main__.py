@@ -2,6 +2,6 @@
 
 import sys
 
-from .cli import main
+from .cli import console
 
-sys.exit(main(prog="python -m vga_fmu"))
+sys.exit(console(prog="python -m vga_fmu"))

@@ -96,5 +96,13 @@ def main(argv=None, prog: str = "vga-fmu") -> int:
         return 2
 
 
+def console(argv=None, prog: str = "vga-fmu") -> int:
+    """The console script: :func:`main`, then the process ends as :func:`vga_fmu.fatal.end_process`
+    says (at once, without finalization, if an FMU returned a fatal status in it)."""
+    from .fatal import end_process
+
+    return end_process(main(argv, prog))
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(console())

@@ -139,6 +139,9 @@ class Instance:
             why = self.reason()
             at = f" at t = {self._t:.6g} s" if "DoStep" in function and self._t is not None else ""
             self.fmu_info.fatal = f"{function}{at} returned {status_name(FATAL, fmi)}" + (f" ({why})" if why else "")
+            from .. import fatal
+
+            fatal.note(f"{getattr(self.fmu_info, 'path', '?')}: {self.fmu_info.fatal}")
         self._freed = True  # no further call, fmi2FreeInstance included: the process is not reused
 
     def reason(self) -> str:

@@ -253,6 +253,10 @@ def clean_stale_extractions() -> list:
     return removed
 
 
+#: instances that returned fmi2Fatal: kept (not freed) so that nothing they still hold is released
+_FATAL_KEPT: list = []
+
+
 class FmuComponent(_Component):
     """One FMI 2.0 co-simulation instance through fmpy (see the module docstring)."""
 
@@ -265,6 +269,7 @@ class FmuComponent(_Component):
         self.unzipdir = None
         self.messages: deque = deque(maxlen=20)
         self._initialized = False
+        self.worst = 0  # the worst status a call returned (0 ok ... 4 fatal): what close() may still call
 
     # -- life cycle
     def _unpack(self):
@@ -330,21 +335,34 @@ class FmuComponent(_Component):
         try:
             return fn(*args)
         except FMICallException as e:
-            raise CosimError(self.name, t, f"{what}: {e}", list(self.messages)) from None
+            raise self._fail(t, e, f"{what}: ") from None
 
-    def _fail(self, t, e) -> CosimError:
-        return CosimError(self.name, t, str(e), list(self.messages))
+    def _fail(self, t, e, what: str = "") -> CosimError:
+        status = int(getattr(e, "status", 0))
+        self.worst = max(self.worst, status)
+        err = CosimError(self.name, t, f"{what}{e}", list(self.messages))
+        if status >= 4:  # fatal: no call to it again, and the process ends without finalization
+            from .. import fatal
+
+            fatal.note(f"{self.path}: {err}")
+        return err
 
     def close(self) -> None:
+        """End the instance as the FMI standard allows after what it returned: terminate and free it;
+        after an error status only free it (terminate is not allowed in the error state); after
+        fatal call nothing (no function may be called again): the instance and its library stay
+        loaded until the process ends, and the extracted files are removed all the same."""
         fmu, self.fmu = self.fmu, None
         try:
-            if fmu is not None:
-                if self._initialized:
+            if fmu is not None and self.worst < 4:
+                if self._initialized and self.worst < 3:
                     try:
                         fmu.terminate()
                     except Exception:
                         pass  # a failed FMU may refuse to terminate; free it all the same
                 fmu.freeInstance()
+            elif fmu is not None:
+                _FATAL_KEPT.append(fmu)  # never freed: its callbacks stay valid for the process
         finally:
             self._initialized = False
             if _LOGS.get(self.name) is self.messages:
