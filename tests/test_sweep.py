@@ -169,10 +169,10 @@ def test_failed_points_are_reported_not_cached(tmp_path, slow_module):
 
 def test_cli_ctrl_c_then_resume(tmp_path, slow_module):
     """SIGINT to `vga-fmu sweep` mid-run: exit 130, no table, finished points cached; a rerun completes."""
-    # 1 s a point, two workers: 4 s of points still to run when the second is cached, room for a
-    # loaded machine to deliver the signal before the sweep ends on its own
+    # 0.6 s a point, two workers: 2.4 s of points still to run when the second is cached. The child
+    # may inherit SIGINT ignored (a CI job started in the background): the sweep handles it itself
     doc = {"name": "slow", "point": "vga_test_slowpoint:run",
-           "fixed": {"sleep": 1.0}, "grid": {"x": [float(i) for i in range(1, 11)]},
+           "fixed": {"sleep": 0.6}, "grid": {"x": [float(i) for i in range(1, 11)]},
            "plot": {"x": "x", "y": "square"}}
     spec = write_sweep(tmp_path / "slow.yaml", doc)
     out = tmp_path / "out"

@@ -12,9 +12,12 @@ from .spec import SweepError, load
 
 def main(args) -> int:
     """``vga-fmu sweep SWEEP.yaml [--out DIR] [--workers N] [--dask ADDRESS] [--allow-import]``."""
-    from ..cosim.cli import Terminated, on_sigterm
+    from ..cosim.cli import Terminated, on_signals
 
-    restore = on_sigterm()  # SIGTERM unwinds like Ctrl-C: the workers are ended, finished points kept
+    # SIGTERM unwinds like Ctrl-C: the workers are ended, finished points kept; SIGINT handled here
+    # too (as `vga-fmu run` does), also when the shell started the sweep with SIGINT ignored (a job
+    # in the background, where only an explicit kill -INT reaches it)
+    restore = on_signals()
     try:
         return _main(args)
     except KeyboardInterrupt as e:
