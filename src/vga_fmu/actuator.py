@@ -41,6 +41,10 @@ from .parameters import (AngleControl, Bus, CurrentControl, ForceControl, Fricti
                          Geometry, Hold, Motor, check, default, substep_count)
 
 
+#: the terms of :meth:`Actuator.energy_terms`, in its order (docs/full-vehicle.md, "Energy audit")
+ENERGY_TERMS = ("E_bus", "E_drive", "E_dump", "E_cu", "E_fric", "E_kin", "E_mag", "W_mech", "t_bus_over")
+
+
 class Actuator:
     """The controlled VGA: F_ref and alpha in, F_act and electrical power out.
 
@@ -206,11 +210,21 @@ class Actuator:
         """The energy audit's terms now [J] (docs/full-vehicle.md, "Energy audit"): integrals since the
         start (bus, drive loss, dumped regeneration, copper, friction, wheel work) and the stored
         energies (kinetic J_r gamma_dot^2 / 2, magnetic L I^2 / 2, the spring's V of (3) at alpha)."""
+        E_bus, E_drive, E_dump, E_cu, E_fric, E_kin, E_mag, W_mech, t_over = self.energy_terms()
+        return {"E_bus": E_bus, "E_drive": E_drive, "E_dump": E_dump, "E_cu": E_cu, "E_fric": E_fric,
+                "W_mech": W_mech, "E_kin": E_kin, "E_mag": E_mag, "E_spring": self.spring_energy(alpha),
+                "E_elec": self.E_elec, "t_bus_over": t_over}
+
+    def energy_terms(self) -> tuple:
+        """The terms of :meth:`energies` that do not depend on alpha, in the order of :data:`ENERGY_TERMS`
+        (a tuple: what an FMU's outputs take per step)."""
         d, c, m = self.drive, self.converter, self.drive.motor
-        return {"E_bus": c.E_bus, "E_drive": c.E_loss, "E_dump": c.E_dump, "E_cu": d.E_cu,
-                "E_fric": d.E_fric, "W_mech": self.W_mech, "E_kin": 0.5 * m.J_r * d.gamma_dot * d.gamma_dot,
-                "E_mag": 0.5 * m.L * d.I * d.I, "E_spring": potential_energy(alpha, d.gamma, self.geometry),
-                "E_elec": self.E_elec, "t_bus_over": c.t_over}
+        return (c.E_bus, c.E_loss, c.E_dump, d.E_cu, d.E_fric, 0.5 * m.J_r * d.gamma_dot * d.gamma_dot,
+                0.5 * m.L * d.I * d.I, self.W_mech, c.t_over)
+
+    def spring_energy(self, alpha: float) -> float:
+        """The spring's stored energy V of (3) [J] at the wishbone angle alpha and the present gamma."""
+        return potential_energy(alpha, self.drive.gamma, self.geometry)
 
     def _advance_states(self, F_ref: float, alpha: float, y, h: float) -> None:
         """Advance every state over h with the signals y of :meth:`_outputs` held."""

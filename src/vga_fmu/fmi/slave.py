@@ -11,6 +11,14 @@ An FMU class declares its interface (``INPUTS``, ``OUTPUTS``, ``PARAMETERS``,
 * ``advance(h)``: advance the model over the communication step with the inputs
   held.
 
+An FMU may also provide ``compute_direct()``: set only the outputs that depend
+directly on the inputs (those ``OUTPUTS`` declares with dependencies), with
+everything that has a side effect on the FMU (as ``compute_outputs`` has). It is
+called instead of ``compute_outputs`` when the model state is the one of the
+last accepted outputs and only inputs changed since (fmi2SetReal after a step,
+as a Gauss-Seidel master calls them), so that the outputs of the state alone
+are not computed twice per step; the values are the same either way.
+
 Semantics (docs/model.md, "FMU semantics"): outputs are always the values at
 the current communication point. Errors never raise into the host (pythonfmu
 turns an exception into fmi2Fatal and releases the instance): a non-finite
@@ -34,7 +42,7 @@ import math
 import os
 import sys
 import warnings
-from operator import attrgetter
+from operator import attrgetter, le
 
 
 from .. import compiled
@@ -154,6 +162,9 @@ class VgaSlave(SlaveBase):
         self._step_state_of = _getter(self.STEP_STATE)
         self._limit_of = {self._names.index(r["name"]): tuple(map(float, r["limits"])) for r in self.interface()
                           if r["limits"] is not None}
+        # value reference of every variable that is not a parameter -> its (min, max) or None (set_real)
+        self._value_limit = {vr: self._limit_of.get(vr) for vr in range(len(self._names))
+                             if vr not in self._param_vrs}
         lim = {n: (lo, hi) for n, lo, hi in self._limits}
         self._input_limits = tuple((n, lim[n]) for n in self._input_names if n in lim)
         self._step_params = tuple(n for n in self.PARAMETERS if n.startswith(STEP_PREFIX))
@@ -162,10 +173,12 @@ class VgaSlave(SlaveBase):
         self._output_names = out
         self._outputs_of = _getter(out)
         self._getters: dict = {}  # tuple of value references -> the getter of their values (get_real)
+        self._setters: dict = {}  # tuple of value references -> set_real's fast path for them (_setter)
         self._last_outputs = self._outputs_of(self)  # the last valid (finite) outputs
         self._bad_output: str | None = None  # why the outputs at this point are not finite
         self._refused_state: str | None = None  # a refused fmi2SetFMUstate, reported by the next step
-        self._inputs_ok = False  # the inputs passed _check_inputs and have not changed since
+        self._inputs_ok = False  # the inputs passed _check_inputs (or set_real's checks) since they last changed
+        self._fresh = False  # the outputs of the model state alone are those of the state now (compute_direct)
         self._continued = False  # a step ended and the host has set no input since
         self.model = None
         self._error: str | None = None
@@ -214,6 +227,11 @@ class VgaSlave(SlaveBase):
     def advance(self, h: float) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def compute_direct(self) -> None:
+        """Set the outputs that depend directly on the inputs, the others being those of the model state
+        now (see the module docstring); by default all of them, as :meth:`compute_outputs`."""
+        self.compute_outputs()
+
     def inputs_now(self) -> tuple:
         """The input values that the outputs are evaluated with, in ``INPUTS`` order.
 
@@ -246,6 +264,7 @@ class VgaSlave(SlaveBase):
 
     def _rebuild(self, keep_state: bool = True) -> bool:
         """(Re)build the model from the parameters, keeping the states of the old one."""
+        self._fresh = False
         try:
             for name in self.PARAMETERS:  # every parameter within its declared range, named if not
                 check(name, getattr(self, name))
@@ -286,8 +305,12 @@ class VgaSlave(SlaveBase):
             self._rebuild()
         if self.model is None or self._error is not None or self._check_inputs() is not None:
             return  # keep the last valid outputs
+        fresh, self._fresh = self._fresh, False
         try:
-            self.compute_outputs()
+            if fresh:  # only inputs changed since the last accepted outputs (module docstring)
+                self.compute_direct()
+            else:
+                self.compute_outputs()
             values = self._outputs_of(self)
         except Exception as e:  # an exception in fmi2GetReal would be fmi2Fatal
             values = (math.nan,) * len(self._output_names)
@@ -298,6 +321,7 @@ class VgaSlave(SlaveBase):
         if math.isfinite(sum(values)) or all(map(math.isfinite, values)):
             self._last_outputs = values
             self._bad_output = None
+            self._fresh = True
             return
         bad = ", ".join(f"{n} = {v}" for n, v in zip(self._output_names, values) if not math.isfinite(v))
         for name, value in zip(self._output_names, self._last_outputs):
@@ -327,15 +351,41 @@ class VgaSlave(SlaveBase):
                 self._fail(f"{self.instance_name}: {self._error}")
                 return
             self._good = self.model.get_state()
+            self._fresh = False
             self._dirty = True
 
     # --- FMI value access ------------------------------------------------------
     def set_real(self, vrs, values):
         # pythonfmu 0.7 reports fmi2OK for any return of this method and fmi2Fatal (the instance
         # released) for an exception: a refused value is logged here and refused at the next step
+        spec = self._setters.get(tuple(vrs))
+        if spec is None:
+            spec = self._setter(vrs)
+        if spec:  # all inputs with a range: every value within it (False for NaN) is the usual case
+            names, lo, hi = spec
+            if all(map(le, lo, values)) and all(map(le, values, hi)):
+                self.__dict__.update(zip(names, values))
+                self._continued = False
+                self._dirty = True
+                return
         names = self._names
+        value_limit = self._value_limit
+        ok = self._inputs_ok  # stays True while every value set passes the checks of _check_inputs
         for vr, value in zip(vrs, values):
-            if vr in self._param_vrs:
+            if vr in value_limit:  # an input (or another variable that is not a parameter)
+                self._continued = False
+                lim = value_limit[vr]
+                if lim is not None and lim[0] <= value <= lim[1]:  # finite and in range (False for NaN)
+                    pass
+                elif not math.isfinite(value):
+                    ok = False
+                    self._fail(f"{self.instance_name}: input {names[vr]} = {value} is not finite: the next "
+                               "step is refused")
+                elif lim is not None:
+                    ok = False
+                    self._fail(f"{self.instance_name}: input {names[vr]} = {value} is outside its range "
+                               f"[{lim[0]}, {lim[1]}]: the next step is refused")
+            else:
                 if self._initialized and vr in self._fixed_vrs:
                     self._fail(f"{self.instance_name}: fixed parameter {names[vr]} cannot change after "
                                f"initialization: the write of {value} is ignored")
@@ -345,19 +395,21 @@ class VgaSlave(SlaveBase):
                 if lim is not None and not lim[0] <= value <= lim[1]:  # also NaN
                     self._fail(f"{self.instance_name}: parameter {names[vr]} = {value} is outside its range "
                                f"[{lim[0]}, {lim[1]}]: the next step is refused")
-            else:
-                self._inputs_ok = False
-                self._continued = False
-                if not math.isfinite(value):
-                    self._fail(f"{self.instance_name}: input {names[vr]} = {value} is not finite: the next "
-                               "step is refused")
-                else:
-                    lim = self._limit_of.get(vr)
-                    if lim is not None and not lim[0] <= value <= lim[1]:
-                        self._fail(f"{self.instance_name}: input {names[vr]} = {value} is outside its range "
-                                   f"[{lim[0]}, {lim[1]}]: the next step is refused")
             setattr(self, names[vr], value)
+        self._inputs_ok = ok
         self._dirty = True
+
+    def _setter(self, vrs) -> tuple:
+        """(names, minima, maxima) of the value references ``vrs`` if all are inputs with a range, else
+        (): the fast path of :meth:`set_real`, kept per set of value references (a few per host)."""
+        key = tuple(vrs)
+        lims = [self._value_limit.get(vr) for vr in key]
+        spec = ((tuple(self._names[vr] for vr in key), tuple(lo for lo, _ in lims), tuple(hi for _, hi in lims))
+                if key and all(vr < len(self._names) and vr not in self._param_vrs for vr in key)
+                and all(lim is not None for lim in lims) else ())
+        if len(self._setters) < 64:
+            self._setters[key] = spec
+        return spec
 
     def set_boolean(self, vrs, values):
         for vr, value in zip(vrs, values):
@@ -379,7 +431,7 @@ class VgaSlave(SlaveBase):
             get = _getter(tuple(names[vr] for vr in key))
             if len(self._getters) < 64:
                 self._getters[key] = get
-        return [float(v) for v in get(self)]
+        return list(map(float, get(self)))
 
     # the same calls under their FMI 3.0 names (pythonfmu3: fmi3SetFloat64, fmi3GetFloat64;
     # vga_fmu.fmi.target), so that one class serves both targets
@@ -388,6 +440,7 @@ class VgaSlave(SlaveBase):
     # --- stepping --------------------------------------------------------------
     def _restore(self, kept) -> None:
         """Back to the last valid state (model and ``STEP_STATE``) after a failed step."""
+        self._fresh = False
         if self.model is not None:
             self.model.set_state(self._good)
         for name, value in zip(self.STEP_STATE, kept):
@@ -436,6 +489,7 @@ class VgaSlave(SlaveBase):
             self._last_outputs = values
             self._bad_output = None
             self._dirty = False
+            self._fresh = True
             return None
         return "non-finite outputs (" + ", ".join(f"{n} = {v}" for n, v in zip(self._output_names, values)
                                                   if not math.isfinite(v)) + ")"
@@ -480,6 +534,7 @@ class VgaSlave(SlaveBase):
                 ext = self.model.inputs
                 if ext.u_last is not None and step_size > ext.h_last:  # (E1) amplifies the last change
                     self._hold_if_absurd(ext, current_time, step_size)
+            self._fresh = False  # the state changes
             self.advance(step_size)
             after = self.model.get_state()
             if not (math.isfinite(sum(after)) or all(map(math.isfinite, after))):  # one sum when all is well
@@ -576,6 +631,7 @@ class VgaSlave(SlaveBase):
         for name, value in zip(self._names, state["values"]):
             setattr(self, name, value)
         self._inputs_ok = False
+        self._fresh = False
         self._continued = state.get("continued", False)
         self._initialized = state["initialized"]
         self.model = None

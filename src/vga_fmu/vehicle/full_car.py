@@ -108,6 +108,11 @@ from .quarter_car import _solve, alpha_of_travel, trapezoidal_matrices
 CORNERS = ("FL", "FR", "RL", "RR")
 #: number of inputs of :meth:`FullCar.advance`: F_act x4, z_r x4, a_x, a_y
 N_INPUTS = 10
+#: the outputs :meth:`FullCar.state_outputs` gives, in its order
+STATE_OUTPUTS = (("z", "v_z", "pitch", "pitch_rate", "roll", "roll_rate")
+                 + tuple(f"{k}_{c}" for k in ("travel", "travel_rate", "alpha") for c in CORNERS))
+#: the outputs :meth:`FullCar.direct_outputs` gives, in its order
+DIRECT_OUTPUTS = ("a_z", "a_seat") + tuple(f"F_tyre_dyn_{c}" for c in CORNERS)
 
 
 @dataclass(frozen=True)
@@ -315,22 +320,36 @@ class FullCar:
 
     def evaluate(self, F_act, z_r, dz_r=(0.0, 0.0, 0.0, 0.0), a_x: float = 0.0, a_y: float = 0.0) -> dict:
         """All outputs now for the inputs (per-corner sequences F_act [N], z_r [m], z_r' [m/s]; a_x, a_y [m/s2])."""
+        z, v_z, pitch, pitch_rate, roll, roll_rate, *corner = self.state_outputs()
+        a_z, a_seat, *F_t = self.direct_outputs(F_act, z_r, dz_r, a_x, a_y)
+        y = {"z": z, "v_z": v_z, "a_z": a_z, "pitch": pitch, "pitch_rate": pitch_rate,
+             "roll": roll, "roll_rate": roll_rate, "a_seat": a_seat}
+        for i, c in enumerate(CORNERS):
+            y[f"travel_{c}"] = corner[i]
+            y[f"travel_rate_{c}"] = corner[4 + i]
+            y[f"alpha_{c}"] = corner[8 + i]
+            y[f"F_tyre_dyn_{c}"] = F_t[i]
+        return y
+
+    def state_outputs(self) -> tuple:
+        """The outputs of the state alone, named in :data:`STATE_OUTPUTS`: the body's heave, pitch and
+        roll and their rates, then per corner the travels (F5), their rates and the wishbone angles (V1)."""
         p, x = self.p, self.x
-        u = self._u(F_act, z_r, dz_r, a_x, a_y)
-        acc = [sum(map(mul, self.A[r], x)) + sum(map(mul, self.B[r], u)) for r in range(7, 10)]
         q, v = x[:7], x[7:]
         s = [sum(map(mul, e, q)) for e in self._es]
         sd = [sum(map(mul, e, v)) for e in self._es]
-        F_t = [p.k_t * (z_r[i] - q[3 + i]) + p.c_t * (dz_r[i] - v[3 + i]) for i in range(4)]
-        y = {"z": q[0], "v_z": v[0], "a_z": acc[0], "pitch": q[1], "pitch_rate": v[1],
-             "roll": q[2], "roll_rate": v[2],
-             "a_seat": acc[0] - p.x_seat * acc[1] + p.y_seat * acc[2]}
-        for i, c in enumerate(CORNERS):
-            y[f"travel_{c}"] = s[i]
-            y[f"travel_rate_{c}"] = sd[i]
-            y[f"alpha_{c}"] = alpha_of_travel(p.MR * s[i], p.l)
-            y[f"F_tyre_dyn_{c}"] = F_t[i]
-        return y
+        MR, l = p.MR, p.l
+        return (q[0], v[0], q[1], v[1], q[2], v[2], *s, *sd, *[alpha_of_travel(MR * si, l) for si in s])
+
+    def direct_outputs(self, F_act, z_r, dz_r, a_x: float, a_y: float) -> tuple:
+        """The outputs that depend directly on the inputs, named in :data:`DIRECT_OUTPUTS`: the heave
+        acceleration at the centre of gravity and at the seat, and the dynamic tyre loads."""
+        p, x = self.p, self.x
+        u = self._u(F_act, z_r, dz_r, a_x, a_y)
+        acc = [sum(map(mul, self.A[r], x)) + sum(map(mul, self.B[r], u)) for r in range(7, 10)]
+        k_t, c_t = p.k_t, p.c_t
+        return (acc[0], acc[0] - p.x_seat * acc[1] + p.y_seat * acc[2],
+                *[k_t * (z_r[i] - x[3 + i]) + c_t * (dz_r[i] - x[10 + i]) for i in range(4)])
 
     def _step_map(self, h: float):
         """(P, G): x(h) = P x0 + G w over a step h, w = [u0' (10), du (10)] with

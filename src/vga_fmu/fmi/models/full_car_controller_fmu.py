@@ -12,6 +12,8 @@ three integrals, the model mode's actuator model and Wk filter) are advanced wit
 inputs held over the communication step, as in Skyhook.
 """
 
+from operator import attrgetter
+
 from ..slave import VgaSlave
 from ...parameters import Geometry, group_fields
 from ...vehicle.full_car import CORNERS, FullCarParameters
@@ -24,6 +26,8 @@ _LAW = ("c_sky", "k_level", "T_level", "ki_level", "F_level_max", "k_att", "ki_a
 _TRAVELS = tuple(f"travel_{c}" for c in CORNERS)
 _RATES = tuple(f"travel_rate_{c}" for c in CORNERS)
 _ROAD = tuple(f"z_r_{c}" for c in CORNERS)
+_travels, _rates, _road = attrgetter(*_TRAVELS), attrgetter(*_RATES), attrgetter(*_ROAD)  # obj -> tuple
+_F_REF = tuple(f"F_ref_{c}" for c in CORNERS)
 _IN = ("v_z", "pitch_rate", "roll_rate") + _TRAVELS + ("a_x", "a_y") + _RATES + ("z", "pitch", "roll") + _ROAD
 
 
@@ -50,16 +54,13 @@ class FullCarController(VgaSlave):
                               ride_model=self.ride_model, **self.params(*RIDE_PARAMETERS))
 
     def _u(self):
-        return (self.v_z, self.pitch_rate, self.roll_rate, tuple(getattr(self, n) for n in _TRAVELS),
-                self.a_x, self.a_y)
+        return (self.v_z, self.pitch_rate, self.roll_rate, _travels(self), self.a_x, self.a_y)
 
     def _extra(self):
-        return dict(travel_rates=tuple(getattr(self, n) for n in _RATES), body=(self.z, self.pitch, self.roll),
-                    road=tuple(getattr(self, n) for n in _ROAD))
+        return dict(travel_rates=_rates(self), body=(self.z, self.pitch, self.roll), road=_road(self))
 
     def compute_outputs(self):
-        for c, F in zip(CORNERS, self.model.F_ref(*self._u(), **self._extra())):
-            setattr(self, f"F_ref_{c}", F)
+        self.__dict__.update(zip(_F_REF, self.model.F_ref(*self._u(), **self._extra())))
 
     def advance(self, h):
         self.model.advance(*self._u(), h, **self._extra())

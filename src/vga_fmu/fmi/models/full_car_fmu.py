@@ -9,7 +9,7 @@ dt_vehicle, as QuarterCar.
 from ...coupling import Coupled
 from ..slave import VgaSlave
 from ...parameters import default, group_fields
-from ...vehicle.full_car import CORNERS, N_INPUTS
+from ...vehicle.full_car import CORNERS, DIRECT_OUTPUTS, N_INPUTS, STATE_OUTPUTS
 from ...vehicle.full_car import FullCar as FullCarModel
 from ...vehicle.full_car import FullCarParameters
 
@@ -38,12 +38,14 @@ class FullCar(VgaSlave):
     def make_model(self):
         return Coupled(FullCarModel(FullCarParameters(**self.params(*_P)), self.dt_vehicle), N_INPUTS)
 
-    def compute_outputs(self):
+    def compute_direct(self):
         u = self.inputs_now()
         dz = self.model.inputs.slopes(u)[4:8]
-        y = self.model.model.evaluate(u[0:4], u[4:8], dz, u[8], u[9])
-        for name, _ in _OUTS:
-            setattr(self, name, y[name])
+        self.__dict__.update(zip(DIRECT_OUTPUTS, self.model.model.direct_outputs(u[0:4], u[4:8], dz, u[8], u[9])))
+
+    def compute_outputs(self):  # FullCarModel.evaluate, without building its dict
+        self.compute_direct()
+        self.__dict__.update(zip(STATE_OUTPUTS, self.model.model.state_outputs()))
 
     def advance(self, h):
-        self.model.step(tuple(getattr(self, n) for n in self._input_names), h)
+        self.model.step(self._inputs_of(self), h)

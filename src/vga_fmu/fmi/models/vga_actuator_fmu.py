@@ -11,7 +11,7 @@ from the last two communication points inside the step
 
 import math
 
-from ...actuator import Actuator
+from ...actuator import ENERGY_TERMS, Actuator
 from ...coupling import Coupled
 from ..slave import ReachWarning, VgaSlave
 from ...parameters import (AngleControl, Bus, CurrentControl, ForceControl, Friction, Geometry,
@@ -25,8 +25,8 @@ _ANGLE = group_fields(AngleControl)
 _FORCE = group_fields(ForceControl)
 _BUS = group_fields(Bus)
 _HOLD = group_fields(Hold)
-#: the energy audit's outputs (Actuator.energies), docs/full-vehicle.md, "Energy audit"
-_ENERGIES = ("E_bus", "E_drive", "E_dump", "E_cu", "E_fric", "E_kin", "E_mag", "W_mech", "t_bus_over")
+#: the energy audit's outputs (Actuator.energy_terms), docs/full-vehicle.md, "Energy audit"
+_ENERGIES = ENERGY_TERMS
 _ALL = ("F_ref", "alpha")
 _F0 = default("m_l") * default("g")  # nominal load: the force at rest, gamma = 0
 
@@ -78,9 +78,8 @@ class VgaActuator(VgaSlave):
             return []
         return self.model.model.set_equilibrium(self.F_ref, self.alpha)
 
-    def compute_outputs(self):
+    def compute_direct(self):
         act = self.model.model
-        d = act.drive
         F_ref, alpha = self.inputs_now()
         self.F_act, _, g_ref, _, self.U, _ = act.outputs(F_ref, alpha)  # as Actuator.evaluate
         why = act.saturation(F_ref, alpha, g_ref, self._why != 0)  # Actuator.reach(alpha) on the way
@@ -89,15 +88,18 @@ class VgaActuator(VgaSlave):
         if why and not self._why:  # an episode starts; it lasts until the actuator can follow again
             self._cannot_follow(why, F_ref, alpha)
         self._why = why
+        self.E_spring = act.spring_energy(alpha)
+
+    def compute_outputs(self):
+        self.compute_direct()
+        act = self.model.model
+        d = act.drive
         self.gamma, self.I, self.M_fric = d.gamma, d.I, d.M_fric
         self.P_elec = self._P_mean
         self.E_elec = act.E_elec
         self.P_bus = self._P_bus_mean
         self.I_bus = self._P_bus_mean / act.converter.p.U_bus
-        e = act.energies(alpha)
-        for n in _ENERGIES:
-            setattr(self, n, e[n])
-        self.E_spring = e["E_spring"]
+        self.__dict__.update(zip(_ENERGIES, act.energy_terms()))
 
     _why = 0  # Actuator.saturation at the last outputs: an episode of "cannot follow" while not 0
     _episodes = 0  # episodes warned of
