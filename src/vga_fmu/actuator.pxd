@@ -21,6 +21,9 @@ cdef class Actuator:
     cdef public bint _hold
     cdef public object _memo
     cdef public double _gamma_max, _reach_alpha, _F_min, _F_max
+    cpdef list get_state(self)
+    @cython.locals(d=Drive, c=Converter)
+    cpdef tuple energy_terms(self)
     cpdef (double, double) reach(self, double alpha)
     @cython.locals(F_min=double, F_max=double, gm=double)
     cpdef int saturation(self, double F_ref, double alpha, double gamma_ref, bint ongoing=*)

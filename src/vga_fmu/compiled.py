@@ -37,7 +37,7 @@ import os
 import sys
 
 #: the compiled modules, in dependency order (each cimports only earlier ones)
-MODULES = ("kinematics", "control", "drive", "coupling", "converter", "actuator")
+MODULES = ("linear", "kinematics", "control", "drive", "coupling", "converter", "actuator")
 #: the manifest the build writes beside the extension modules
 MANIFEST = "_compiled.json"
 #: the manifest key that says the modules were compiled with their ``.pxd`` C types (a module compiled

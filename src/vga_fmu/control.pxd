@@ -10,6 +10,7 @@ cdef class CurrentController:
     cdef public object p
     cdef public double x_i
     cdef public double _K, _R, _P_m, _I_m, _U_max, _I_max
+    cpdef list get_state(self)
     cpdef double _I_ref(self, double M_ref)
     cpdef double _u(self, double I_ref, double e)
     @cython.locals(I_ref=double, u=double)
@@ -20,6 +21,7 @@ cdef class CurrentController:
 cdef class LeadLagIntegral:
     cdef public double P, D, L, I, I_max, x, x_i
     cdef public double _h, _a
+    cpdef list get_state(self)
     cpdef double _out(self, double e)
     @cython.locals(a=double)
     cpdef _step(self, double e, double h)

@@ -3,7 +3,9 @@ cdef class InputExtrapolation:
     cdef public long n
     cdef public object u_last, du_last, pending
     cdef public double h_last
+    cpdef list get_state(self)
 
 cdef class Coupled:
     cdef public object model
     cdef public InputExtrapolation inputs
+    cpdef list get_state(self)

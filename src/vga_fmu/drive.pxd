@@ -21,6 +21,7 @@ cdef class Drive:
     cdef public double _h, _hs, _el, _el_mean, _el2
     cdef public double E_cu, E_fric
     cdef public long _n
+    cpdef list get_state(self)
     @cython.locals(K=double, R=double, i=double, J=double, L=double, fr=bint, s0=double,
                    s1=double, s2=double, F_c=double, F_s=double, omega_s=double, n=long,
                    hs=double, el=double, el_mean=double, el2=double, E_cu=double,

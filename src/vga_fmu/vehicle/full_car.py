@@ -101,6 +101,7 @@ import math
 from dataclasses import dataclass
 from operator import mul
 
+from ..linear import affine, dot
 from ..parameters import _Group, check, default
 from .quarter_car import _solve, alpha_of_travel, trapezoidal_matrices
 
@@ -336,8 +337,8 @@ class FullCar:
         roll and their rates, then per corner the travels (F5), their rates and the wishbone angles (V1)."""
         p, x = self.p, self.x
         q, v = x[:7], x[7:]
-        s = [sum(map(mul, e, q)) for e in self._es]
-        sd = [sum(map(mul, e, v)) for e in self._es]
+        s = [dot(e, q) for e in self._es]
+        sd = [dot(e, v) for e in self._es]
         MR, l = p.MR, p.l
         return (q[0], v[0], q[1], v[1], q[2], v[2], *s, *sd, *[alpha_of_travel(MR * si, l) for si in s])
 
@@ -346,7 +347,8 @@ class FullCar:
         acceleration at the centre of gravity and at the seat, and the dynamic tyre loads."""
         p, x = self.p, self.x
         u = self._u(F_act, z_r, dz_r, a_x, a_y)
-        acc = [sum(map(mul, self.A[r], x)) + sum(map(mul, self.B[r], u)) for r in range(7, 10)]
+        A, B = self.A, self.B
+        acc = [dot(A[r], x) + dot(B[r], u) for r in range(7, 10)]
         k_t, c_t = p.k_t, p.c_t
         return (acc[0], acc[0] - p.x_seat * acc[1] + p.y_seat * acc[2],
                 *[k_t * (z_r[i] - x[3 + i]) + c_t * (dz_r[i] - x[10 + i]) for i in range(4)])
@@ -390,7 +392,7 @@ class FullCar:
         F0 = self.p.F_nom
         w = [f - F0 for f in u0[:4]] + list(u0[4:]) + list(du)
         x = self.x
-        self.x = [sum(map(mul, Pr, x)) + sum(map(mul, Gr, w)) for Pr, Gr in zip(P, G)]
+        self.x = affine(P, x, G, w)
 
     def step(self, F_act, z_r, a_x, a_y, h, dF_act=(0.0,) * 4, dz_r=(0.0,) * 4, da_x=0.0, da_y=0.0) -> None:
         """:meth:`advance` with named per-corner inputs (library use)."""
