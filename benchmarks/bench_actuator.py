@@ -14,6 +14,11 @@ functions on arrays built once (the cost a C host pays). The input is the
 Fig. 11 force reference (10 Hz, 200 N around m_l g) with alpha a 2 Hz, 0.1 rad
 sine. It prints us per step, the ratio to the trivial FMU and the RTF.
 
+The clock (--clock) is by default the CPU time of the stepping thread
+(``time.thread_time``): on a shared machine the wall clock also counts the
+time other processes hold the core, which varies from round to round and
+from subject to subject. ``--clock wall`` times with ``time.perf_counter``.
+
 With --rates it also runs the FMU at coarser internal rates (dt_control,
 dt_max) and reports, for each, the RTF and the RMS difference in F_act on the
 Fig. 11 case against the 1e-4 s five-FMU cascade (vga_fmu.actuator.simulate).
@@ -38,6 +43,9 @@ from pathlib import Path
 from vga_fmu.parameters import default
 
 ROOT = Path(__file__).resolve().parent.parent
+#: the clock of the timed loops (main's --clock): CPU time of this thread, or the wall clock
+CLOCKS = {"cpu": time.thread_time, "wall": time.perf_counter}
+clock = CLOCKS["cpu"]
 
 
 def _instance(path, start=None):
@@ -199,7 +207,7 @@ class LowLevel:
         vin, vout, uin, yout = self.vin, self.vout, self.uin, self.yout
         F0, w = default("m_l") * default("g"), 2 * math.pi
         t, first = self.t, []
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(n):
             uin[0] = F0 + 200.0 * math.sin(w * 10.0 * t)
             uin[1] = alpha_amp * math.sin(w * 2.0 * t)
@@ -207,7 +215,7 @@ class LowLevel:
                 raise RuntimeError(f"an FMI call failed at t = {t}")
             first.append(yout[0])
             t += h
-        wall = time.perf_counter() - t0
+        wall = clock() - t0
         self.t = t
         return wall, first
 
@@ -247,13 +255,13 @@ def library(pure):
 
 def run_coupled(model, n, h=1e-3, t=0.0):
     F0, w = default("m_l") * default("g"), 2 * math.pi
-    t0 = time.perf_counter()
+    t0 = clock()
     for k in range(n):
         tk = t + k * h
         u = (F0 + 200.0 * math.sin(w * 10.0 * tk), 0.1 * math.sin(w * 2.0 * tk))
         model.step(u, h)
         model.model.outputs(*u)
-    return time.perf_counter() - t0
+    return clock() - t0
 
 
 def ratios(path, t_stop=2.0, repeat=5):
@@ -288,10 +296,14 @@ def main(argv=None) -> int:
     ap.add_argument("--fmu", default=str(ROOT / "fmus" / "VgaActuator.fmu"))
     ap.add_argument("--t-stop", type=float, default=2.0, help="simulated time per run [s]")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--clock", choices=tuple(CLOCKS), default="cpu",
+                    help="CPU time of the stepping thread (default) or the wall clock")
     ap.add_argument("--rates", action="store_true", help="also try coarser internal rates")
     ap.add_argument("--quarter-car", action="store_true",
                     help="also the quarter-car scenario through the master (fmu backend, one core)")
     args = ap.parse_args(argv)
+    global clock
+    clock = CLOCKS[args.clock]
     path = Path(args.fmu)
     if not path.exists():
         print(f"{path} not found: run python build_fmus.py first", file=sys.stderr)
@@ -303,13 +315,13 @@ def main(argv=None) -> int:
     best, paths = ratios(path, args.t_stop, args.repeat)
     floor = best["trivial pythonfmu FMU (y = 2u)"]
     print(f"per 1 ms communication step, fmpy low-level calls (set 2 inputs, doStep, get 7 outputs), "
-          f"one core, best of {args.repeat} interleaved rounds of {args.t_stop:g} s "
+          f"one core, {args.clock} clock, best of {args.repeat} interleaved rounds of {args.t_stop:g} s "
           f"(library paths: {paths[0]}, {paths[1]}):")
     for k, v in best.items():
         print(f"  {k:34s} {v:7.2f} us  {v / floor:5.2f} x trivial  RTF {1e3 / v:7.1f}")
     a, c = best["VgaActuator FMU, compiled"] / floor, best["cascade in-process, compiled"] / floor
-    print(f"targets (issue 11): VgaActuator <= 2.5 x trivial: {a:.2f} ({'met' if a <= 2.5 else 'NOT met'}); "
-          f"in-process cascade <= 1 x trivial: {c:.2f} ({'met' if c <= 1.0 else 'NOT met'})")
+    print(f"targets: VgaActuator <= 2.0 x trivial: {a:.2f} ({'met' if a <= 2.0 else 'NOT met'}); "
+          f"in-process cascade <= 0.5 x trivial: {c:.2f} ({'met' if c <= 0.5 else 'NOT met'})")
     if args.rates:
         print("dt_control [s]  dt_max [s]  RTF low-level  RTF high-level  RMS F_act vs 1e-4 s cascade, "
               "Fig. 11 at 1 ms [N]")

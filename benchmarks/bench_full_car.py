@@ -10,8 +10,15 @@ scenarios/full_car_iso8608_C.yaml (left/right seeds 1 and 2, rear wheels
 delayed by wheelbase / speed). Prints the real-time factor (simulated seconds
 per wall second of the stepping loop, best and median of --repeat runs) of the
 ``fmu`` backend (the FMUs through fmpy) and the ``direct`` backend (the same
-slave classes in-process, no FMI C layer), and the per-step cost per
-component. Pinned to one core (--cpu, default the first allowed).
+slave classes in-process, no FMI C layer). Pinned to one core (--cpu,
+default the first allowed).
+
+On a shared machine the wall clock counts the time other processes hold the
+core; so it also prints the real-time factor on the CPU time of the stepping
+loop (``time.thread_time``: what an otherwise idle core gives) and the cost of
+a 1 ms step of the car against that of the trivial pythonfmu FMU of
+benchmarks/bench_actuator.py (2 inputs, 7 outputs, y = 2 u), stepped in the
+same process in rounds interleaved with the car's: ratios, not absolute times.
 """
 
 from __future__ import annotations
@@ -25,8 +32,26 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from vga_fmu.cosim import run_scenario  # noqa: E402
+import time  # noqa: E402
+
+from vga_fmu.cosim import algorithm, run_scenario  # noqa: E402
+
+_CPU: list = []  # CPU seconds of each Master.run (the stepping loop that wall_time_run_s times)
+
+
+def _timed_run(run):
+    def timed(self, progress=None):
+        t0 = time.thread_time()
+        try:
+            return run(self, progress)
+        finally:
+            _CPU.append(time.thread_time() - t0)
+    return timed
+
+
+algorithm.Master.run = _timed_run(algorithm.Master.run)
 
 D = 2.888 / (80 / 3.6)  # s: wheelbase / speed, the rear wheels' delay
 
@@ -41,14 +66,26 @@ def scenario(stop: float) -> dict:
             "record": {"interval": 1e-3, "variables": ["car.a_seat", "car.roll", "vga_FL.E_elec"]}}
 
 
-def _time(stop, backend, repeat, fmu_dir):
-    rtf, walls = [], []
+def _time(stop, backend, repeat, fmu_dir, trivial=None):
+    """Best and median RTF of ``repeat`` runs; with ``trivial`` (a bench_actuator.LowLevel) a round of
+    the trivial FMU after each run, for the ratio of the car's step to the trivial FMU's."""
+    rtf, walls, cpus, floor = [], [], [], []
+    n = round(stop / 1e-3)
     for _ in range(repeat):
         r = run_scenario(scenario(stop), backend=backend, fmu_dir=fmu_dir, plots=False)
         rtf.append(r.summary["real_time_factor"])
         walls.append(r.summary["wall_time_run_s"])
-    return {"rtf_best": max(rtf), "rtf_median": statistics.median(rtf), "wall_best_s": min(walls),
-            "per_step_us": 1e6 * min(walls) / round(stop / 1e-3)}
+        cpus.append(_CPU[-1])
+        if trivial is not None:
+            t0 = time.thread_time()
+            trivial.run(n)
+            floor.append(time.thread_time() - t0)
+    out = {"rtf_best": max(rtf), "rtf_median": statistics.median(rtf), "wall_best_s": min(walls),
+           "per_step_us": 1e6 * min(walls) / n, "rtf_cpu": stop / min(cpus), "cpu_per_step_us": 1e6 * min(cpus) / n}
+    if floor:
+        out["trivial_cpu_per_step_us"] = 1e6 * min(floor) / n
+        out["x_trivial"] = min(cpus) / min(floor)
+    return out
 
 
 def main(argv=None) -> int:
@@ -67,13 +104,26 @@ def main(argv=None) -> int:
         where = "not pinned"
     out = {"components": "FullCar + 4 VgaActuator + FullCarController", "step_s": 1e-3, "stop_s": args.stop,
            "where": where}
-    for backend in ("fmu", "direct"):
-        out[backend] = _time(args.stop, backend, args.repeat, args.fmu_dir)
+    import tempfile
+
+    from bench_actuator import LowLevel, build_trivial
+
+    with tempfile.TemporaryDirectory() as tmp:
+        trivial = LowLevel(build_trivial(tmp), ("u1", "u2"), [f"y{j}" for j in range(7)])
+        try:
+            for backend in ("fmu", "direct"):
+                out[backend] = _time(args.stop, backend, args.repeat, args.fmu_dir, trivial)
+        finally:
+            trivial.free()
     print(f"VGA car (FullCar + 4 VgaActuator + FullCarController) at 1 ms, {args.stop:g} s of class C road, {where}")
     for backend in ("fmu", "direct"):
         r = out[backend]
         print(f"  {backend:6s}  real-time factor {r['rtf_best']:.2f} (median {r['rtf_median']:.2f}), "
-              f"{r['per_step_us']:.0f} us per 1 ms step")
+              f"{r['per_step_us']:.0f} us per 1 ms step; on CPU time {r['rtf_cpu']:.2f} "
+              f"({r['cpu_per_step_us']:.0f} us, {r['x_trivial']:.1f} x the trivial FMU's step)")
+    rtf = out["fmu"]["rtf_best"]
+    print(f"target: real-time factor of the fmu backend >= 5: {rtf:.2f} ({'met' if rtf >= 5 else 'NOT met'}; "
+          f"on CPU time {out['fmu']['rtf_cpu']:.2f})")
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
     return 0

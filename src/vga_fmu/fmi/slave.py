@@ -169,6 +169,8 @@ class VgaSlave(SlaveBase):
         self._input_limits = tuple((n, lim[n]) for n in self._input_names if n in lim)
         self._step_params = tuple(n for n in self.PARAMETERS if n.startswith(STEP_PREFIX))
         self._h_max = math.inf  # the longest step within MAX_SUBSTEPS (set by _rebuild)
+        self._h_passed = None  # the last step size that passed do_step's checks of the step size
+        self._t_end = 0.0  # the end of the step being taken [s] (for messages)
         out = tuple(n for n, _ in self.OUTPUTS)
         self._output_names = out
         self._outputs_of = _getter(out)
@@ -279,6 +281,7 @@ class VgaSlave(SlaveBase):
         self.model = model
         dts = [getattr(self, n) for n in self._step_params]
         self._h_max = MAX_SUBSTEPS * min(dts) if dts else math.inf
+        self._h_passed = None
         self._good = model.get_state()
         self._error = None
         self._params_dirty = False
@@ -495,6 +498,7 @@ class VgaSlave(SlaveBase):
                                                   if not math.isfinite(v)) + ")"
 
     def do_step(self, current_time, step_size):
+        self._t_end = current_time + step_size
         kept = self._step_state_of(self)
         try:
             if self._params_dirty:
@@ -513,23 +517,25 @@ class VgaSlave(SlaveBase):
                 if self._bad_output is not None:
                     return self._fail(f"{self.instance_name}: step at t={current_time} refused: "
                                       f"{self._bad_output}")
-            if not (step_size > 0.0 and math.isfinite(step_size)):
-                return self._fail(f"{self.instance_name}: step size {step_size} must be positive and finite")
-            if step_size > MAX_STEP:
-                return self._fail(f"{self.instance_name}: step of {step_size:g} s at t={current_time} refused: "
-                                  f"longer than the longest communication step, {MAX_STEP:g} s")
-            if step_size > self._h_max:
-                dts = ", ".join(f"{n} = {getattr(self, n):g} s" for n in self._step_params)
-                return self._fail(f"{self.instance_name}: step of {step_size:g} s at t={current_time} refused: "
-                                  f"it would take more than {MAX_SUBSTEPS} internal substeps ({dts}); at most "
-                                  f"{self._h_max:g} s per step with these parameters")
-            if self.H_VALIDATED is not None and step_size > self.H_VALIDATED * (1.0 + 1e-9) \
-                    and not self._warned_step:
-                self._warned_step = True
-                msg = (f"{self.instance_name}: communication step {step_size} s at t={current_time} is "
-                       f"longer than the validated limit of {self.H_VALIDATED} s: results may be "
-                       "inaccurate (docs/vehicle-integration.md, accuracy for long steps); warned once")
-                self.warn_host(msg, StepSizeWarning)
+            if step_size != self._h_passed:  # the same step size as the last step passed these
+                if not (step_size > 0.0 and math.isfinite(step_size)):
+                    return self._fail(f"{self.instance_name}: step size {step_size} must be positive and finite")
+                if step_size > MAX_STEP:
+                    return self._fail(f"{self.instance_name}: step of {step_size:g} s at t={current_time} refused: "
+                                      f"longer than the longest communication step, {MAX_STEP:g} s")
+                if step_size > self._h_max:
+                    dts = ", ".join(f"{n} = {getattr(self, n):g} s" for n in self._step_params)
+                    return self._fail(f"{self.instance_name}: step of {step_size:g} s at t={current_time} refused: "
+                                      f"it would take more than {MAX_SUBSTEPS} internal substeps ({dts}); at most "
+                                      f"{self._h_max:g} s per step with these parameters")
+                if self.H_VALIDATED is not None and step_size > self.H_VALIDATED * (1.0 + 1e-9) \
+                        and not self._warned_step:
+                    self._warned_step = True
+                    msg = (f"{self.instance_name}: communication step {step_size} s at t={current_time} is "
+                           f"longer than the validated limit of {self.H_VALIDATED} s: results may be "
+                           "inaccurate (docs/vehicle-integration.md, accuracy for long steps); warned once")
+                    self.warn_host(msg, StepSizeWarning)
+                self._h_passed = step_size
             if self.CONTINUED_INPUTS:
                 ext = self.model.inputs
                 if ext.u_last is not None and step_size > ext.h_last:  # (E1) amplifies the last change

@@ -103,7 +103,6 @@ class VgaActuator(VgaSlave):
 
     _why = 0  # Actuator.saturation at the last outputs: an episode of "cannot follow" while not 0
     _episodes = 0  # episodes warned of
-    _t_end = 0.0  # the end of the step being taken [s]
     MAX_REACH_WARNINGS = 5  # episodes warned of per instance; saturated shows every one
 
     def _cannot_follow(self, why, F_ref, alpha):
@@ -123,10 +122,6 @@ class VgaActuator(VgaSlave):
                f"range; saturated = 1 until then (docs/vehicle-integration.md, \"When the actuator cannot "
                f"follow\"){last}")
         self.warn_host(msg, ReachWarning)
-
-    def do_step(self, current_time, step_size):
-        self._t_end = current_time + step_size
-        return super().do_step(current_time, step_size)
 
     _P_mean = 0.0  # P_elec: mean over the last communication step [W]
     _P_bus_mean = 0.0  # P_bus likewise
