@@ -21,6 +21,7 @@ cdef class Actuator:
     cdef public bint _hold
     cdef public object _memo
     cdef public double _gamma_max, _reach_alpha, _F_min, _F_max
+    @cython.locals(d=Drive, s=list)
     cpdef list get_state(self)
     @cython.locals(d=Drive, c=Converter)
     cpdef tuple energy_terms(self)

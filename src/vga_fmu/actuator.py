@@ -295,9 +295,14 @@ class Actuator:
 
     def get_state(self) -> list[float]:
         d = self.drive
-        return (d.get_state() + self.current.get_state() + self.angle.get_state()
-                + self.force.get_state() + [self.E_elec] + self.converter.get_state()
-                + [d.E_cu, d.E_fric, self.W_mech, self._s_end, self._s_set, self._dF])
+        s = d.get_state()  # extended in place: one list, not one per term
+        s += self.current.get_state()
+        s += self.angle.get_state()
+        s += self.force.get_state()
+        s.append(self.E_elec)
+        s += self.converter.get_state()
+        s += [d.E_cu, d.E_fric, self.W_mech, self._s_end, self._s_set, self._dF]
+        return s
 
     def set_state(self, s) -> None:
         s = [float(v) for v in s]

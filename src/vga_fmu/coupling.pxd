@@ -4,8 +4,11 @@ cdef class InputExtrapolation:
     cdef public object u_last, du_last, pending
     cdef public double h_last
     cpdef list get_state(self)
+    cpdef list slopes(self, object u)
+    cpdef step(self, object u, double H, object integrate, object model)
 
 cdef class Coupled:
     cdef public object model
     cdef public InputExtrapolation inputs
     cpdef list get_state(self)
+    cpdef step(self, object u, double H)

@@ -6,3 +6,5 @@ cimport cython
 cpdef double dot(object a, object b)
 @cython.locals(r=Py_ssize_t)
 cpdef list affine(object P, object x, object G, object w)
+@cython.locals(i=Py_ssize_t, a=double, xi=double, b=double)
+cpdef bint within(object lo, object x, object hi)

@@ -42,10 +42,11 @@ import math
 import os
 import sys
 import warnings
-from operator import attrgetter, le
+from operator import attrgetter
 
 
 from .. import compiled
+from ..linear import within
 from ..parameters import MAX_STEP, MAX_SUBSTEPS, PARAMETERS, check
 from . import exit_guard
 from .target import Boolean, Causality, Real, SlaveBase, Status, Variability
@@ -366,7 +367,7 @@ class VgaSlave(SlaveBase):
             spec = self._setter(vrs)
         if spec:  # all inputs with a range: every value within it (False for NaN) is the usual case
             names, lo, hi = spec
-            if all(map(le, lo, values)) and all(map(le, values, hi)):
+            if len(values) == len(names) and within(lo, values, hi):
                 self.__dict__.update(zip(names, values))
                 self._continued = False
                 self._dirty = True
@@ -508,7 +509,7 @@ class VgaSlave(SlaveBase):
             if self._refused_state is not None:
                 msg, self._refused_state = self._refused_state, None  # reported once
                 return self._fail(f"{self.instance_name}: step at t={current_time} refused: {msg}")
-            msg = self._check_inputs()
+            msg = None if self._inputs_ok else self._check_inputs()
             if msg is not None:
                 return self._fail(f"{self.instance_name}: step at t={current_time} refused: {msg}")
             if self._bad_output is not None:

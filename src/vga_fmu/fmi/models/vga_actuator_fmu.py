@@ -80,7 +80,7 @@ class VgaActuator(VgaSlave):
 
     def compute_direct(self):
         act = self.model.model
-        F_ref, alpha = self.inputs_now()
+        F_ref, alpha = self.model.inputs.at_end() if self._continued else (self.F_ref, self.alpha)  # inputs_now
         self.F_act, _, g_ref, _, self.U, _ = act.outputs(F_ref, alpha)  # as Actuator.evaluate
         why = act.saturation(F_ref, alpha, g_ref, self._why != 0)  # Actuator.reach(alpha) on the way
         self.F_min, self.F_max = act._F_min, act._F_max
