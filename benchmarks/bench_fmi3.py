@@ -35,6 +35,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_actuator import OUTPUTS, LowLevel  # noqa: E402  (the FMI 2.0 driver)
+import bench_actuator  # noqa: E402
+
+bench_actuator.clock = time.perf_counter  # the wall clock, as this file's FMI 3.0 driver times
 
 from vga_fmu.parameters import default  # noqa: E402
 
