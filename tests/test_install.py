@@ -19,6 +19,8 @@ from pathlib import Path
 
 import pytest
 
+from vga_fmu.compiled import MODULES  # one .pxd per compiled module
+
 ROOT = Path(__file__).resolve().parent.parent
 
 pytestmark = pytest.mark.e2e
@@ -70,7 +72,7 @@ def _installed_build_is_typed(tmp_path, venv):
     got = json.loads(subprocess.run([str(py), "-c", CHECK], cwd=work, capture_output=True, text=True, env=env,
                                     check=True, timeout=300).stdout.strip().splitlines()[-1])
     assert str(venv) in got["file"] and str(ROOT) not in got["file"], got["file"]
-    assert len(got["pxd"]) == 6, got["pxd"]
+    assert len(got["pxd"]) == len(MODULES), got["pxd"]
     assert got["status"]["path"] == "compiled", got["status"]
     assert got["actuator"].endswith(".so") and got["static_type"], got
 
@@ -92,7 +94,7 @@ def test_a_wheel_from_python_m_build_runs_the_typed_compiled_code(tmp_path):
 
     with zipfile.ZipFile(wheel) as z:
         names = z.namelist()
-    assert sum(n.startswith("vga_fmu/") and n.endswith(".pxd") for n in names) == 6
+    assert sum(n.startswith("vga_fmu/") and n.endswith(".pxd") for n in names) == len(MODULES)
     assert not [n for n in names if n.endswith(".so")]  # nothing compiled of this checkout rides along
     _installed_build_is_typed(tmp_path, _venv(tmp_path, wheel))
 
