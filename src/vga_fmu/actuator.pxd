@@ -25,6 +25,7 @@ cdef class Actuator:
     cpdef list get_state(self)
     @cython.locals(d=Drive, c=Converter)
     cpdef tuple energy_terms(self)
+    cpdef double spring_energy(self, double alpha)
     cpdef (double, double) reach(self, double alpha)
     @cython.locals(F_min=double, F_max=double, gm=double)
     cpdef int saturation(self, double F_ref, double alpha, double gamma_ref, bint ongoing=*)

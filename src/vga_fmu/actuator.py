@@ -32,7 +32,7 @@ import math
 from .control import AngleController, CurrentController, ForceController, clamp, gamma_ff
 from .converter import Converter
 from .drive import Drive
-from .kinematics import Kinematics, gamma_of_F, potential_energy
+from .kinematics import Kinematics, gamma_of_F
 
 #: the arm is at its end stop when the force controller asks for the bound (34), |gamma_ref| = gamma_max,
 #: and the arm is within this fraction of it, |gamma| >= END_STOP gamma_max (:meth:`Actuator.saturation`)
@@ -224,7 +224,7 @@ class Actuator:
 
     def spring_energy(self, alpha: float) -> float:
         """The spring's stored energy V of (3) [J] at the wishbone angle alpha and the present gamma."""
-        return potential_energy(alpha, self.drive.gamma, self.geometry)
+        return self.kinematics.potential(alpha, self.drive.gamma)  # potential_energy, typed
 
     def _advance_states(self, F_ref: float, alpha: float, y, h: float) -> None:
         """Advance every state over h with the signals y of :meth:`_outputs` held."""

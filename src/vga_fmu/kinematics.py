@@ -72,8 +72,14 @@ def spring_compression(alpha: float, gamma: float, p: Geometry) -> float:
 
 def potential_energy(alpha: float, gamma: float, p: Geometry) -> float:
     """Spring potential energy V = c_a eps^2 / 2 + F_s0 eps, eq. (3) [J]."""
-    eps = spring_compression(alpha, gamma, p)
-    return 0.5 * p.c_a * eps * eps + p.F_s0 * eps
+    return _V_of(_terms(alpha, gamma, p)[0], p.l_s0, p.c_a, p.F_s0)
+
+
+def _V_of(ls2: float, l_s0: float, c_a: float, F_s0: float) -> float:
+    """:func:`potential_energy` from l_s^2 of (7) and the spring's constants as plain floats (the typed
+    kernel): eps = l_s - l_s0 of (4), V of (3)."""
+    eps = math.sqrt(ls2) - l_s0
+    return 0.5 * c_a * eps * eps + F_s0 * eps
 
 
 def spring_force(alpha: float, gamma: float, p: Geometry) -> float:
@@ -184,6 +190,11 @@ class Kinematics:
         p = self.p  # as plain floats (p is frozen)
         self._la, self._lb, self._h0, self._l = p.l_a, p.l_b, p.h0, p.l
         self._c_a, self._l_s0, self._F_s0 = p.c_a, p.l_s0, p.F_s0
+
+    def potential(self, alpha: float, gamma: float) -> float:
+        """:func:`potential_energy` [J], the spring's V of (3), with the geometry as plain floats."""
+        ls2, A1, A2 = _terms_of(alpha, gamma, self._la, self._lb, self._h0)
+        return _V_of(ls2, self._l_s0, self._c_a, self._F_s0)
 
     def get_state(self) -> list[float]:
         """The kinematic model is algebraic: no state."""
