@@ -15,8 +15,16 @@ wiring: full_car_three
 # travel and tyre-load weights that vga_fmu.vehicle.ride_design.design_weights gives for 80 km/h
 # (the parameters' defaults). The VGA car keeps the modal skyhook (k_att = 0): the model-based law
 # buys it 2 points more of seat Wk for ten times the power (docs, "The frontier").
+# The EM actuators with a winding for the 48 V bus (the same motor constant K_em / sqrt(R_em) = 100
+# N/sqrt(W) as the default 100 V winding, which saturates at the bus under this law: class C, 80
+# km/h, seat Wk 0.628 against 0.447 m/s2 with this one; docs/ride-control.md), the current loop
+# re-tuned for 200 Hz (P_em = L_em 2 pi 200 Hz, I_em = R_em 2 pi 200 Hz).
 components:
   em_ctl: {parameters: {ride_model: true}}
+  em_FL: {parameters: &em48 {K_em: 50.0, R_em: 0.25, L_em: 2.5e-3, I_max_em: 80.0, P_em: 3.1416, I_em: 314.16}}
+  em_FR: {parameters: *em48}
+  em_RL: {parameters: *em48}
+  em_RR: {parameters: *em48}
 inputs:
   passive.z_r_FL: &FL
     iso8608: {class: C, speed_kmh: 80, duration: 12.0, seed: 1}

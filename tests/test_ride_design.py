@@ -46,18 +46,18 @@ def test_wk_state_space_is_the_standards_weighting():
 
 
 def test_lqr_solves_its_riccati_equation_and_stabilises():
-    """The pure-Python design (doubling algorithm) satisfies the DARE; its closed loop is stable; the same
-    parameters give the same gains; the continuous-time LQR (numpy, Hamiltonian eigenvectors) agrees in
-    what it predicts."""
+    """The pure-Python design (doubling algorithm) on the exchange's model (L5) satisfies the DARE; its
+    closed loop is stable; the same parameters give the same gains; the numpy twin agrees."""
     h = 1e-3
-    A, B, Q, R = ride_lqr.design_matrices(P, 200.0, 0.01, 0.17, 1.7)
-    Phi, Gam = (np.array(m) for m in ride_lqr.expm_with_input(A, B, h))
+    A, B, _, _ = ride_lqr.design_matrices(P, 200.0, 0.01, 0.17, 1.7)
+    Phi0, _ = (np.array(m) for m in ride_lqr.expm_with_input(A, B, h))
     # the matrix exponential against its own definition: d/dh e^(A h) = A e^(A h) (central difference)
     Pp, _ = (np.array(m) for m in ride_lqr.expm_with_input(A, B, h * 1.001))
     Pm, _ = (np.array(m) for m in ride_lqr.expm_with_input(A, B, h * 0.999))
-    assert np.abs((Pp - Pm) / (0.002 * h) - np.array(A) @ Phi).max() < 1e-4 * np.abs(np.array(A) @ Phi).max()
-    Pd = np.array(ride_lqr.dare_sda(Phi.tolist(), Gam.tolist(), (np.array(Q) * h).tolist(), (np.array(R) * h).tolist()))
-    Qd, Rd = np.array(Q) * h, np.array(R) * h
+    assert np.abs((Pp - Pm) / (0.002 * h) - np.array(A) @ Phi0).max() < 1e-4 * np.abs(np.array(A) @ Phi0).max()
+    Phi, Gam = (np.array(m) for m in ride_lqr.delayed_model(P, 200.0, h))
+    Qd, Rd = (np.array(m) for m in ride_lqr.delayed_cost(P, 0.01, 0.17, 1.7, h))
+    Pd = np.array(ride_lqr.dare_sda(Phi.tolist(), Gam.tolist(), Qd.tolist(), Rd.tolist()))
     G = Rd + Gam.T @ Pd @ Gam
     resid = Phi.T @ Pd @ Phi - Phi.T @ Pd @ Gam @ np.linalg.solve(G, Gam.T @ Pd @ Phi) + Qd - Pd
     assert np.linalg.norm(resid) < 1e-8 * np.linalg.norm(Pd)
@@ -66,10 +66,42 @@ def test_lqr_solves_its_riccati_equation_and_stabilises():
     K1, res1 = ride_lqr.lqr(P, 200.0, 0.01, 0.17, 1.7, dt_design=h)
     K2, _ = ride_lqr.lqr(P, 200.0, 0.01, 0.17, 1.7, dt_design=h)
     assert K1 == K2 and res1 < 0.05  # reproducible; the projection drops less than 5 %
-    pd_, pc = rd.predict(P, K1, 200.0), rd.predict(P, rd.gains_continuous(P, 200.0, 0.01, 0.17, 1.7), 200.0)
-    assert pd_["stable"] and pc["stable"]
+    Kn = rd.gains_delayed(P, 200.0, 0.01, 0.17, 1.7)
+    assert np.abs(np.array(K1) - Kn).max() < 1e-6 * np.abs(Kn).max()
+
+
+def test_exchange_model_is_one_step_behind():
+    """(L5): the car's state at t_k+1 does not see F_ref,k (the force it feels over the step is the ramp
+    through F_a,k-1 and F_a,k); the actuator's force does, and the ramp's slope makes the car's step
+    depend on F_a,k-1."""
+    Phi, Gam = (np.array(m) for m in ride_lqr.delayed_model(P, 200.0, 1e-3))
+    assert np.abs(Gam[:14]).max() == 0.0
+    a = math.exp(-2 * math.pi * 200.0 * 1e-3)
+    b = 1.0 - (1.0 - a) / (2 * math.pi * 200.0 * 1e-3)
+    F0 = P.m_l * P.g
+    # F_a,k+1 = a F_a,k + (1 - a) u_k + b (u_k - u_k-1): (C9), the controller's copy of the force loop
+    assert np.diag(Gam[18:22]) == pytest.approx([F0 * (1.0 - a + b)] * 4, rel=1e-9)
+    assert np.diag(Phi[18:22, 26:30]) == pytest.approx([-F0 * b] * 4, rel=1e-9)
+    assert np.diag(Phi[18:22, 18:22]) == pytest.approx([a] * 4, rel=1e-9)
+    assert np.abs(Phi[7:14, 22:26]).max() > 0.0
+    assert np.diag(Gam[26:30]) == pytest.approx([1.0] * 4)
+
+
+def test_design_without_the_exchange_delay_limit_cycles():
+    """The design before (L5) (the LQR on the force loop alone, no exchange delay) is unstable in the
+    master's loop (D5) at 50 km/h, at a few hundred Hz (the co-simulation's limit cycle); the design on
+    (L5) is stable at every map speed."""
+    car = rd.CarModel(P)
+    w_s, w_t = rd.design_weights(200.0, 0.01, 50.0)
+    Kc = rd.gains_continuous(P, 200.0, 0.01, w_s, w_t, 50.0 / 3.6)
+    K_old = np.hstack([Kc[:, :19], np.zeros((4, 8)), Kc[:, 19:]])  # no gains on F_m,prev, u_prev
+    ev = np.linalg.eigvals(rd.DelayedPredictor(car, K_old, 200.0, n_freq=2).A)
+    k = np.argmax(np.abs(ev))
+    assert abs(ev[k]) > 1.0 and abs(np.angle(ev[k])) / (2 * math.pi * 1e-3) > 150.0
     for v in rd.DESIGN_SPEEDS_KMH:
-        assert pd_[v]["seat_wk"] == pytest.approx(pc[v]["seat_wk"], abs=0.02)
+        w_s, w_t = rd.design_weights(200.0, 0.01, v)
+        K, _ = ride_lqr.lqr(P, 200.0, 0.01, w_s, w_t, v / 3.6)
+        assert rd.DelayedPredictor(car, np.array(K), 200.0, n_freq=2).spectral_radius() < 1.0
 
 
 def test_gains_follow_the_cars_parameters():
@@ -107,17 +139,20 @@ def test_linear_model_of_the_passive_car_against_its_simulation():
 
 
 def _closed_loop_run(speed_kmh, T=7.0, h=1e-3, f_act=200.0, **law):
-    """Passive car and the car under FullCarControl(**law) with first-order force loops at f_act on the
-    same seeded class C tracks; returns (passive, active) dicts of seat Wk RMS, travel and tyre-load RMS
-    per corner from 2 s on."""
+    """Passive car and the car under FullCarControl(**law) as the master exchanges them (Gauss-Seidel,
+    inputs continued linearly, (E1)): at t_k the controller reads the car, the actuator takes F_ref,k
+    continued from F_ref,k-1 through a first-order force loop at f_act (20 explicit midpoint substeps)
+    and the car the actuator's force at t_k continued from t_k-1. Seeded class C tracks; returns
+    (passive, active) dicts of seat Wk RMS, travel and tyre-load RMS per corner from 2 s on."""
     V = speed_kmh / 3.6
     n = int(T / h)
     Z = _road_table(V, h, n, 300.0)
 
     cars = [FullCar(P), FullCar(P)]
     ctl = FullCarControl(P, **law)
-    F_act = [P.F_nom] * 4
-    lag = math.exp(-2 * math.pi * f_act * h)
+    F_act, F_act_prev = [P.F_nom] * 4, [P.F_nom] * 4
+    F_ref_prev = [P.F_nom] * 4
+    wa, m = 2 * math.pi * f_act, 20
     rec = [{"a": [], "s": [], "t": []} for _ in cars]
     for k in range(n):
         z0, z1 = tuple(Z[k]), tuple(Z[k + 1])
@@ -128,14 +163,23 @@ def _closed_loop_run(speed_kmh, T=7.0, h=1e-3, f_act=200.0, **law):
         body = (y["z"], y["pitch"], y["roll"])
         F = ctl.F_ref(y["v_z"], y["pitch_rate"], y["roll_rate"], tr, 0.0, 0.0, rates, body, z0)
         ctl.advance(y["v_z"], y["pitch_rate"], y["roll_rate"], tr, 0.0, 0.0, h, rates, body, z0)
-        F_new = [Fr + (Fa - Fr) * lag for Fa, Fr in zip(F_act, F)]
-        for car, Fa0, Fa1, r in ((cars[0], [P.F_nom] * 4, [P.F_nom] * 4, rec[0]), (cars[1], F_act, F_new, rec[1])):
-            car.advance(*Fa0, *z0, 0.0, 0.0, h, *((b - a) / h for a, b in zip(Fa0, Fa1)), *dz, 0.0, 0.0)
-            yy = car.evaluate(Fa1, z1, dz)
+        F_new = []
+        for Fa, Fr, Fp in zip(F_act, F, F_ref_prev):
+            dFr = (Fr - Fp) / h
+            for j in range(m):
+                t0 = j * h / m
+                f_mid = Fa + 0.5 * h / m * wa * (Fr + dFr * t0 - Fa)
+                Fa = Fa + h / m * wa * (Fr + dFr * (t0 + 0.5 * h / m) - f_mid)
+            F_new.append(Fa)
+        dF = [(a - b) / h for a, b in zip(F_act, F_act_prev)]
+        for car, Fa0, dFa, Fa1, r in ((cars[0], [P.F_nom] * 4, [0.0] * 4, [P.F_nom] * 4, rec[0]),
+                                      (cars[1], F_act, dF, F_new, rec[1])):
+            car.advance(*Fa0, *z0, 0.0, 0.0, h, *dFa, *dz, 0.0, 0.0)
+            yy = car.evaluate(Fa1, z1, dz)  # the outputs at t_k+1 with the input set there
             r["a"].append(yy["a_seat"])
             r["s"].append([yy[f"travel_{c}"] for c in CORNERS])
             r["t"].append([yy[f"F_tyre_dyn_{c}"] for c in CORNERS])
-        F_act = F_new
+        F_act_prev, F_act, F_ref_prev = F_act, F_new, F
     i0 = int(2.0 / h)
     out = []
     for r in rec:
@@ -148,11 +192,15 @@ def _closed_loop_run(speed_kmh, T=7.0, h=1e-3, f_act=200.0, **law):
 @pytest.mark.parametrize("speed_kmh", [50.0, 80.0])
 def test_model_law_is_never_worse_than_passive_on_a_short_run(speed_kmh):
     """The model mode designed for the speed (the EM car's f_act and rho) on 5 s of class C with a 200 Hz
-    force loop: seat Wk at least 15 % better, no corner's travel or tyre-load RMS above the passive car's."""
+    force loop, exchanged as the master does: seat Wk at least 15 % better and within 5 % of the ratio
+    the linear model (D5) predicts, no corner's travel or tyre-load RMS above the passive car's."""
     w_s, w_t = rd.design_weights(200.0, 0.01, speed_kmh)
     passive, active = _closed_loop_run(speed_kmh, ride_model=True, w_s_ride=w_s, w_t_ride=w_t,
                                        speed_ride=speed_kmh / 3.6)
+    K, _ = ride_lqr.lqr(P, 200.0, 0.01, w_s, w_t, speed_kmh / 3.6)
+    predicted = rd.predict(P, K, 200.0, (speed_kmh,))[speed_kmh]["seat_wk"]
     assert active["wk"] < 0.85 * passive["wk"]
+    assert active["wk"] / passive["wk"] == pytest.approx(predicted, rel=0.05)
     assert np.all(active["travel"] <= passive["travel"])
     assert np.all(active["tyre"] <= passive["tyre"])
 

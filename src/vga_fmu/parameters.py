@@ -254,10 +254,10 @@ PARAMETERS: dict[str, ParameterInfo] = {
         _p("rho_ride", 0.01, "1", "Force weight of the ride design: the cost of (F_ref - F_nom)^2 / (m_l g)^2 "
            "against the Wk-weighted seat acceleration in (m/s2)^2", "designed: the comfort-power trade-off; "
            "docs/full-vehicle.md, \"Model-based ride control\""),
-        _p("w_s_ride", 0.1678, "1", "Travel weight of the ride design: the cost of sum s_i^2 / (0.01 m)^2",
+        _p("w_s_ride", 0.1734, "1", "Travel weight of the ride design: the cost of sum s_i^2 / (0.01 m)^2",
            "designed by vga_fmu.vehicle.ride_design.design for the EM car at 80 km/h: travel and tyre load "
            "within 0.95 of the passive car's; docs/full-vehicle.md", NONNEGATIVE),
-        _p("w_t_ride", 1.678, "1", "Tyre-load weight of the ride design: the cost of sum F_tyre,i^2 / (m_l g)^2",
+        _p("w_t_ride", 1.734, "1", "Tyre-load weight of the ride design: the cost of sum F_tyre,i^2 / (m_l g)^2",
            "designed by vga_fmu.vehicle.ride_design.design, as w_s_ride", NONNEGATIVE),
         _p("speed_ride", 80.0 / 3.6, "m/s", "Design speed of the ride design (its road model's lower band edge)",
            "80 km/h, the shipped scenario's; docs/full-vehicle.md"),

@@ -3,12 +3,14 @@ the full car on the scenarios' road, the choice of the LQR's weights, and the fi
 (docs/ride-control.md). The LQR itself, (L1)-(L4), is :mod:`vga_fmu.vehicle.ride_lqr` (standard
 library: the FullCarController FMU designs it at initialisation).
 
-Prediction (:class:`Predictor`, :func:`predict`): the closed loop of the car ((F1)-(F10), the
-matrices of :func:`~vga_fmu.vehicle.full_car.second_order_matrices`), the actuators' force loops as
-first-order lags of bandwidth f_act, and a :class:`Law` in state space (the gains of (L4) with the
-controller's actuator model and Wk filter, :func:`law_of_gains`; the skyhook law (C1)-(C6),
-:func:`skyhook_law`), driven by the scenarios' road: independent left and right ISO 8608 tracks
-(Gd(n) = Gd(n0) (n / n0)^-2 over n_min .. n_max), each rear wheel on its front track delayed by L / V:
+Prediction of a continuous law (:class:`Predictor`; :func:`predict` with ``extra``): the closed loop
+of the car ((F1)-(F10), the matrices of :func:`~vga_fmu.vehicle.full_car.second_order_matrices`),
+the actuators' force loops as first-order lags of bandwidth f_act, and a :class:`Law` in state
+space (the skyhook law (C1)-(C6), :func:`skyhook_law`). Prediction of the model-based law (gains of
+(L4); :class:`DelayedPredictor`, :func:`predict` with K): the loop as the co-simulation master runs
+it, (D5), sampled at the communication step, the force one step behind the reference. Both driven
+by the scenarios' road: independent left and right ISO 8608 tracks (Gd(n) = Gd(n0) (n / n0)^-2 over
+n_min .. n_max), each rear wheel on its front track delayed by L / V:
 
     ms(y) = sum over sides of int |H_y,front(f) + H_y,rear(f) e^(-j 2 pi f L / V)|^2 Gd(f / V) / V df   (D4)
 
@@ -17,10 +19,9 @@ on a log grid of frequencies (the seat acceleration weighted by Wk, ISO 2631-1,
 
 Weights (:func:`design`, :func:`design_weights`): for an actuator bandwidth f_act, a force weight
 rho and a design speed, the smallest tyre-load weight w_t (for each ratio w_s / w_t of
-:data:`WEIGHT_RATIOS`) for which (D4) keeps every corner's travel and dynamic tyre-load RMS at most
-beta times the passive car's; of those the one with the least seat Wk RMS. The search uses the
-continuous-time LQR (:func:`gains_continuous`, Hamiltonian eigenvectors, :func:`care`), an
-independent check of the discrete design the controller computes.
+:data:`WEIGHT_RATIOS`) for which (D4) on (D5) keeps every corner's travel and dynamic tyre-load RMS
+at most beta times the passive car's; of those the one with the least seat Wk RMS. The search uses
+the numpy twin of the controller's design (:func:`gains_delayed`, equal to it to rounding).
 """
 
 from __future__ import annotations
@@ -120,32 +121,6 @@ class Law:
     D: np.ndarray
 
 
-def law_of_gains(K: np.ndarray, f_act: float, extra: Law | None = None) -> Law:
-    """(L4) with the gains K [4 x 25] as a :class:`Law` (states F_m (4), x_w (6)), plus ``extra`` (the
-    slow loops: levelling and attitude integrals), whose output adds to the references."""
-    Aw, Bw, Cw = wk_state_space()
-    wa = 2.0 * math.pi * f_act
-    Ks, Kf, Kx = K[:, :15], K[:, 15:19], K[:, 19:25]
-    A = np.zeros((10, 10))
-    A[:4, :4] = -wa * np.eye(4)
-    A[4:, 4:] = Aw
-    B_y = np.zeros((10, 15))
-    B_a = np.zeros(10)
-    B_a[4:] = Bw
-    B_F = np.zeros((10, 4))
-    B_F[:4] = wa * np.eye(4)
-    C = -np.hstack([Kf, Kx])
-    D = -Ks
-    law = Law(A, B_y, B_a, B_F, C, D)
-    if extra is None:
-        return law
-    n1, n2 = 10, extra.A.shape[0]
-    Z = np.zeros
-    return Law(np.block([[A, Z((n1, n2))], [Z((n2, n1)), extra.A]]), np.vstack([B_y, extra.B_y]),
-               np.concatenate([B_a, extra.B_a]), np.vstack([B_F, extra.B_F]), np.hstack([C, extra.C]),
-               D + extra.D)
-
-
 def closed_loop(car: CarModel, law: Law | None, f_act: float):
     """(A_cl, B_cl, out): the car with its actuators' lags (D1) under ``law`` (None: passive), road
     heights z_r (4) in; ``out`` maps the state and z_r to the outputs a_seat, s, F_tyre, F_act - F_nom."""
@@ -231,9 +206,10 @@ class Predictor:
 
 def gains_continuous(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_t: float,
                      speed: float = 80.0 / 3.6) -> np.ndarray:
-    """The continuous-time LQR of (L1)-(L2) (numpy: Hamiltonian eigenvectors, :func:`care`) projected as
-    (L4): the fast stand-in of the weight search and the independent check of
-    :func:`vga_fmu.vehicle.ride_lqr.lqr` (the discrete design the controller computes)."""
+    """The continuous-time LQR of (L1)-(L2) without the exchange's delay (numpy: Hamiltonian
+    eigenvectors, :func:`care`) projected as (L4) on the 25 signals without F_m,prev and u_prev: what
+    the design was before it took the co-simulation's exchange (L5) into account (it limit-cycles at
+    50 km/h in the co-simulation, docs/ride-control.md)."""
     A, B, Q, R = (np.array(m, dtype=float) for m in ride_lqr.design_matrices(p, f_act, rho, w_s, w_t, speed))
     _, K = care(A, B, Q, R)
     K = K * p.m_l * p.g
@@ -245,6 +221,143 @@ def gains_continuous(p: FullCarParameters, f_act: float, rho: float, w_s: float,
         Tm[4 + i, 3 + i] = 1.0
         Tm[4 + i, 7 + i] = -1.0
     return np.hstack([Kpos @ np.linalg.pinv(Tm), K[:, 7:14], K[:, 18:22], K[:, 22:28]])
+
+
+def expm(M: np.ndarray) -> np.ndarray:
+    """e^M by scaling and squaring of the Taylor series (numpy; an independent twin of
+    :func:`vga_fmu.vehicle.ride_lqr.expm_with_input`)."""
+    nrm = np.max(np.sum(np.abs(M), axis=0))
+    s = max(0, int(math.ceil(math.log2(nrm / 0.25)))) if nrm > 0.25 else 0
+    Ms = M / 2.0 ** s
+    E = np.eye(M.shape[0])
+    term = np.eye(M.shape[0])
+    for k in range(1, 16):
+        term = term @ Ms / k
+        E = E + term
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
+def dare(Phi, Gam, Q, R, tol: float = 1e-12, max_iter: int = 80) -> np.ndarray:
+    """P of the DARE by the structure-preserving doubling algorithm (L3) (numpy)."""
+    n = Phi.shape[0]
+    A, G, H = Phi.copy(), Gam @ np.linalg.solve(R, Gam.T), Q.copy()
+    I = np.eye(n)
+    for _ in range(max_iter):
+        W = I + G @ H
+        WiA, WiG = np.linalg.solve(W, A), np.linalg.solve(W, G)
+        H1 = H + A.T @ H @ WiA
+        G, A = G + A @ WiG @ A.T, A @ WiA
+        done = np.max(np.sum(np.abs(H1 - H), axis=0)) <= tol * np.max(np.sum(np.abs(H1), axis=0))
+        H = H1
+        if done:
+            return 0.5 * (H + H.T)
+    raise ArithmeticError("Riccati doubling did not converge")
+
+
+_MODELS: dict = {}
+
+
+def gains_delayed(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_t: float,
+                  speed: float = 80.0 / 3.6, h: float = 1e-3) -> np.ndarray:
+    """The discrete LQR on the exchange's model (L5) (numpy DARE on the stdlib model of
+    :func:`vga_fmu.vehicle.ride_lqr.delayed_model`), projected as (L4): 4 x 33 gains, the same as
+    :func:`vga_fmu.vehicle.ride_lqr.lqr` (what the controller computes) to rounding; the weight
+    search's fast stand-in."""
+    key = (p, float(f_act), float(speed), float(h))
+    if key not in _MODELS:
+        if len(_MODELS) > 32:
+            _MODELS.clear()
+        _MODELS[key] = tuple(np.array(m) for m in ride_lqr.delayed_model(p, f_act, h, speed))
+    Phi, Gam = _MODELS[key]
+    Q, R = (np.array(m) for m in ride_lqr.delayed_cost(p, rho, w_s, w_t, h))
+    P = dare(Phi, Gam, Q, R)
+    K = np.linalg.solve(R + Gam.T @ P @ Gam, Gam.T @ P @ Phi) * (p.m_l * p.g)
+    return np.array(ride_lqr.project_gains(p, K.tolist())[0])
+
+
+class DelayedPredictor:
+    """The co-simulation's loop as the master runs it, (L5), closed under the gains K (4 x 33, None:
+    the passive car) with the road samples as inputs, built independently of the design (numpy):
+
+        X_k+1 = A_cl X_k + B_cl r_k,  X = [q, q', F_a,k, F_a,k-1, u_k-1, x_w, r_k-1]      (D5)
+
+    the car, its road input continued linearly from r_k-1 to r_k, and the force loop exact over the
+    step; outputs at the communication points (what the recorder sees). Responses on a grid up to
+    the Nyquist frequency, z = e^(j omega h); mean squares as (D4) over the sampled road's PSD."""
+
+    def __init__(self, car: CarModel, K, f_act: float, h: float = 1e-3, n_freq: int = 600,
+                 f_range=(0.05, None)):
+        self.car, self.h = car, h
+        p = car.p
+        wa = 2.0 * math.pi * f_act
+        Aw, Bw, Cw = wk_state_space()
+        # continuous part over a step: z = [x_c, F_a, F_car, dF_car, F_r, dF_r, Z_r, dZ_r] (42)
+        Az = np.zeros((42, 42))
+        Az[:14, :14] = car.A
+        Az[:14, 18:22] = car.B_F
+        Az[:14, 34:38] = car.B_r
+        Az[:14, 38:42] = car.B_rd
+        Az[14:18, 14:18] = -wa * np.eye(4)
+        Az[14:18, 26:30] = wa * np.eye(4)
+        Az[18:22, 22:26] = np.eye(4)
+        Az[26:30, 30:34] = np.eye(4)
+        Az[34:38, 38:42] = np.eye(4)
+        E = expm(Az * h)
+        n, I4 = 36, np.eye(4)
+        # y = My X + Mr r (the 33 signals of (L4))
+        Yx, Yr = car.measurement()
+        My, Mr = np.zeros((33, n)), np.zeros((33, 4))
+        My[:15, :14], Mr[:15] = Yx, Yr
+        My[15:27, 14:26] = np.eye(12)
+        My[27:33, 26:32] = np.eye(6)
+        Kd = np.zeros((4, 33)) if K is None else np.asarray(K, dtype=float)
+        Ku, Kr = -Kd @ My, -Kd @ Mr  # u = Ku X + Kr r [N]
+        Sx, Sr = np.zeros((42, n)), np.zeros((42, 4))
+        Sx[:18, :18] = np.eye(18)
+        Sx[18:22, 14:18] = I4
+        Sx[22:26, 14:18], Sx[22:26, 18:22] = I4 / h, -I4 / h
+        Sx[26:30], Sr[26:30] = Ku, Kr
+        Sx[30:34], Sr[30:34] = Ku / h, Kr / h
+        Sx[30:34, 22:26] -= I4 / h
+        Sr[34:38] = I4
+        Sr[38:42], Sx[38:42, 32:36] = I4 / h, -I4 / h
+        ax, aF, _ = car.seat_row()
+        a_row = np.zeros(n)
+        a_row[:14], a_row[14:18] = ax, aF
+        Pw = expm(np.block([[Aw, Bw[:, None]], [np.zeros((1, 7))]]) * h)
+        A, B = np.zeros((n, n)), np.zeros((n, 4))
+        A[:18], B[:18] = E[:18] @ Sx, E[:18] @ Sr
+        A[18:22, 14:18] = I4
+        A[22:26], B[22:26] = Ku, Kr
+        A[26:32, 26:32] = Pw[:6, :6]
+        A[26:32] += np.outer(Pw[:6, 6], a_row)
+        B[32:36] = I4
+        self.A, self.B = A, B
+        Ft = np.zeros((4, n))
+        Ft[:, 3:7] = -p.k_t * I4
+        self.out = {"a_seat": (a_row[None], np.zeros((1, 4))),
+                    "travel": (np.hstack([car.E, np.zeros((4, n - 7))]), np.zeros((4, 4))),
+                    "F_tyre": (Ft, p.k_t * I4), "F": (np.eye(4, n, 14), np.zeros((4, 4))),
+                    "F_ref": (Ku, Kr)}
+        f_hi = f_range[1] if f_range[1] is not None else 0.499 / h
+        self.f = np.geomspace(f_range[0], f_hi, n_freq)
+        self.w = 2.0 * math.pi * self.f
+        zz = np.exp(1j * self.w * h)
+        X = np.linalg.solve(zz[:, None, None] * np.eye(n)[None] - A[None],
+                            np.broadcast_to(B.astype(complex), (len(self.w), n, 4)))
+        self.H = {k: Cx[None] @ X + Dr[None] for k, (Cx, Dr) in self.out.items()}
+        self.H["a_seat_wk"] = self.H["a_seat"] * wk_response(self.f)[:, None, None]
+
+    def stable(self) -> bool:
+        return bool(np.max(np.abs(np.linalg.eigvals(self.A))) < 1.0)
+
+    def spectral_radius(self) -> float:
+        return float(np.max(np.abs(np.linalg.eigvals(self.A))))
+
+    road_psd = Predictor.road_psd
+    mean_squares = Predictor.mean_squares
 
 
 @dataclass
@@ -267,9 +380,12 @@ def predict(p: FullCarParameters, K, f_act: float, speeds_kmh=DESIGN_SPEEDS_KMH,
     the worst corner's force RMS [N] and the passive seat Wk RMS [m/s2] on class C (linear model,
     (D4)); ``stable``: the closed loop's eigenvalues. K None: only ``extra`` (e.g. the skyhook law)."""
     car = CarModel(p)
-    base = Predictor(car, None, f_act)
-    law = law_of_gains(np.asarray(K, dtype=float), f_act, extra) if K is not None else extra
-    act = Predictor(car, law, f_act)
+    if K is not None:  # the model-based law: the exchange's loop (D5)
+        if extra is not None:
+            raise ValueError("predict: the gains of (L4) are predicted on (D5), without an extra law")
+        base, act = DelayedPredictor(car, None, f_act), DelayedPredictor(car, K, f_act)
+    else:
+        base, act = Predictor(car, None, f_act), Predictor(car, extra, f_act)
     out = {"stable": act.stable()}
     for v in speeds_kmh:
         a, b = base.mean_squares(v / 3.6), act.mean_squares(v / 3.6)
@@ -299,7 +415,7 @@ def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float 
     V = speed_kmh / 3.6
 
     def trial(w_s, w_t):
-        K = gains_continuous(p, f_act, rho, w_s, w_t, V)
+        K = gains_delayed(p, f_act, rho, w_s, w_t, V)
         pr = predict(p, K, f_act, (speed_kmh,))
         r = pr[speed_kmh]
         return pr["stable"] and r["travel"] <= beta and r["tyre"] <= beta, r["seat_wk"]
@@ -333,7 +449,7 @@ def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float 
         K, resid = ride_lqr.lqr(p, f_act, rho, w_s, w_t, V)
         K = np.array(K)
     else:
-        K, resid = gains_continuous(p, f_act, rho, w_s, w_t, V), float("nan")
+        K, resid = gains_delayed(p, f_act, rho, w_s, w_t, V), float("nan")
     return Design(f_act, rho, speed_kmh, beta, w_s, w_t, K, resid, predict(p, K, f_act))
 
 
@@ -400,14 +516,18 @@ def skyhook_law(ctl) -> Law:
 
 
 def seat_response(p: FullCarParameters, laws: dict, speed_kmh: float = 80.0, n_freq: int = 400) -> dict:
-    """The road -> seat transmissibility, Wk-weighted, of each law (name -> (Law or None, f_act)):
+    """The road -> seat transmissibility, Wk-weighted, of each law (name -> (Law or None, f_act); a gain
+    matrix of (L4) instead of a Law: on the exchange's loop (D5)):
     sqrt(sum over the two tracks of |H_front + H_rear e^(-j 2 pi f L / V)|^2) [(m/s2)/m] on a log grid
     from 0.3 to 50 Hz (the mean square of (D4) is its square integrated against the track's PSD)."""
     car = CarModel(p)
     res = {}
     f = None
     for name, (law, f_act) in laws.items():
-        pr = Predictor(car, law, f_act, n_freq=n_freq, f_range=(0.3, 50.0))
+        if isinstance(law, np.ndarray):  # gains of (L4): the exchange's loop (D5)
+            pr = DelayedPredictor(car, law, f_act, n_freq=n_freq, f_range=(0.3, 50.0))
+        else:
+            pr = Predictor(car, law, f_act, n_freq=n_freq, f_range=(0.3, 50.0))
         d = np.exp(-1j * pr.w * p.wheelbase / (speed_kmh / 3.6))
         H = pr.H["a_seat_wk"][:, 0, :]
         res[name] = np.sqrt(sum(np.abs(H[:, fr] + H[:, rr] * d) ** 2 for fr, rr in ((0, 2), (1, 3))))
@@ -441,8 +561,8 @@ def write_response_figure(out_dir, vga: tuple = (5.0, 10.0), speed_kmh: float = 
     laws = {"passive": (None, f_em),
             "skyhook, k_att 20 kN/m (former)": (skyhook_law(FullCarControl(p, k_att=20e3)), f_em),
             "skyhook, k_att 0": (skyhook_law(FullCarControl(p)), f_em),
-            f"LQR, EM ({f_em:.0f} Hz)": (law_of_gains(np.array(K_em), f_em), f_em),
-            f"LQR, VGA ({f_vga:.0f} Hz, rho {vga[1]:g})": (law_of_gains(np.array(K_vga), f_vga), f_vga)}
+            f"LQR, EM ({f_em:.0f} Hz)": (np.array(K_em), f_em),
+            f"LQR, VGA ({f_vga:.0f} Hz, rho {vga[1]:g})": (np.array(K_vga), f_vga)}
     r = seat_response(p, laws, speed_kmh)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -31,13 +31,24 @@ periodic discrete-time algebraic Riccati equations", 2004; for a DARE:
 H_k -> P), K = (R + Gam^T P Gam)^-1 Gam^T P Phi, with Phi = e^(A dt) and Gam its input integral
 (scaling and squaring of a Taylor series).
 
+The design the controller uses is this LQR on the model of the co-simulation's exchange,
+:func:`delayed_model` (L5): the actuator continues its reference linearly from the last
+communication point, the car feels the actuator's force one step later (a ramp through its last
+two samples), the Wk filter runs on the seat acceleration held over the step; 36 states (the road
+leak, the car, F_a,k, F_a,k-1, u_k-1, x_w), the cost (L2) on them to first order in the step.
+:func:`design_matrices` (the continuous model above, without the exchange) is kept as the
+reference of the earlier design, which is unstable in the master's loop at 50 km/h.
+
 The implemented law (C7) feeds back what a car measures: the gains on the absolute positions
 [q, z_r] are projected (least squares, K_pos Tm^T (Tm Tm^T)^-1) onto the travels s_i and the
 tyre deflections d_i = z_u,i - z_r,i (d_i = -F_tyre_dyn,i / k_t); the velocities are the body's
 v_z, theta', phi' (inertial) and the wheels' z_u,i' = v_b,i - s_i'; F is the controller's own
 copy of (L1) driven by its bounded references, x_w the Wk filter of the seat accelerometer:
 
-    F_ref,i - F_nom = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m + K_x x_w)_i  (L4)
+    F_ref,i - F_nom = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m
+                        + K_P F_m,prev + K_u u_prev + K_x x_w)_i                              (L4)
+
+(F_m, F_m,prev: the controller's copy of F_a,k and F_a,k-1; u_prev its last reference).
 
 What the projection drops (rigid motions of body and road together, which only the tilted
 weight feels) is returned as the relative residual.
@@ -52,7 +63,7 @@ from .full_car import FullCarParameters, state_matrices
 from .roadgen import N_BAND
 
 #: the signals of a gain row of (L4)
-N_SIG = 25
+N_SIG = 33
 
 
 def _zeros(n, m):
@@ -194,6 +205,116 @@ def design_matrices(p: FullCarParameters, f_act: float, rho: float, w_s: float, 
     return A, B, Q, R
 
 
+#: the discrete design state X of (L5): car (14), road (4), F_a,k (4), F_a,k-1 (4), u_k-1 (4), x_w (6)
+N_X = 36
+
+
+def delayed_model(p: FullCarParameters, f_act: float, h: float, speed: float = 80.0 / 3.6):
+    """(Phi, Gam): the design model of the co-simulation's exchange (L5), X_{k+1} = Phi X_k + Gam u_k.
+
+    The master exchanges values at the communication points t_k = k h (Gauss-Seidel,
+    :mod:`vga_fmu.cosim.algorithm`): the controller's F_ref,k is computed from the car's state at
+    t_k; the actuator continues it linearly from F_ref,k-1 over [t_k, t_k+1] ((E1),
+    :mod:`vga_fmu.coupling`) through its force loop (L1); the car reads the actuator's force
+    F_a,k (a state: no feed-through) and continues it linearly from F_a,k-1 over the same step. So
+    the force the car feels over a step is a ramp through the last two samples of the actuator's
+    force, one step behind the reference that made it:
+
+        F_car(t_k + s) = F_a,k + (F_a,k - F_a,k-1) s / h,
+        F_ref(t_k + s) = F_ref,k + (F_ref,k - F_ref,k-1) s / h,   0 <= s < h            (L5)
+
+    and the controller's Wk filter runs on the seat acceleration at t_k held over the step (C8).
+    Discrete state X = [q, q', z_r, F_a,k, F_a,k-1, u_k-1, x_w] (36), u = (F_ref - F_nom) / F_0; the
+    car, the road and the force loop exact over the step (the exponential of the continuous part with
+    the ramps as states), the Wk filter exact for its held input."""
+    Ac, Bc = state_matrices(p)
+    F0 = p.m_l * p.g
+    nz = 38  # z = [x_c (14), z_r (4), F_a (4), F_car (4), dF_car (4), F_r (4), dF_r (4)]
+    Az = _zeros(nz, nz)
+    for r in range(14):
+        Az[r][:14] = list(Ac[r])
+        for i in range(4):
+            Az[r][14 + i] = Bc[r][4 + i]
+            Az[r][22 + i] = Bc[r][i]
+    eps = 2.0 * math.pi * N_BAND[0] * speed
+    wa = 2.0 * math.pi * f_act
+    for i in range(4):
+        Az[14 + i][14 + i] = -eps
+        Az[18 + i][18 + i] = -wa
+        Az[18 + i][30 + i] = wa
+        Az[22 + i][26 + i] = 1.0
+        Az[30 + i][34 + i] = 1.0
+    E, _ = expm_with_input(Az, _zeros(nz, 1), h)
+    # z at t_k from X and u: S X + T u
+    S = _zeros(nz, N_X)
+    T = _zeros(nz, 4)
+    for r in range(22):
+        S[r][r] = 1.0
+    for i in range(4):
+        S[22 + i][18 + i] = 1.0
+        S[26 + i][18 + i], S[26 + i][22 + i] = 1.0 / h, -1.0 / h
+        T[30 + i][i] = F0
+        T[34 + i][i], S[34 + i][26 + i] = F0 / h, -F0 / h
+    ES, ET = _mul(E, S), _mul(E, T)
+    Phi = _zeros(N_X, N_X)
+    Gam = _zeros(N_X, 4)
+    for r in range(22):
+        Phi[r], Gam[r] = ES[r], ET[r]
+    for i in range(4):
+        Phi[22 + i][18 + i] = 1.0
+        Gam[26 + i][i] = 1.0
+    seat = [1.0, -p.x_seat, p.y_seat, 0.0, 0.0, 0.0, 0.0]
+    a_row = [0.0] * N_X  # a_seat at t_k: the car's state and the force it reads, F_a,k
+    for k in range(7):
+        for c in range(14):
+            a_row[c] += seat[k] * Ac[7 + k][c]
+        for i in range(4):
+            a_row[18 + i] += seat[k] * Bc[7 + k][i]
+    Pw, Gw = wk_step(h)
+    for r in range(6):
+        Phi[30 + r] = [Gw[r] * a for a in a_row]
+        for c in range(6):
+            Phi[30 + r][30 + c] += Pw[r][c]
+    return Phi, Gam
+
+
+_WK_STEPS: dict = {}
+
+
+def wk_step(h: float):
+    """(Phi_w, Gam_w) of :func:`wk_state_space` over h for a held input (exact), cached."""
+    if h not in _WK_STEPS:
+        Aw, Bw, _ = wk_state_space()
+        Pw, Gw = expm_with_input(Aw, [[b] for b in Bw], h)
+        _WK_STEPS[h] = (Pw, [g[0] for g in Gw])
+    return _WK_STEPS[h]
+
+
+def delayed_cost(p: FullCarParameters, rho: float, w_s: float, w_t: float, h: float):
+    """(Q_d, R_d) of (L2) on the state of (L5), the cost integrated over a step to first order."""
+    F0 = p.m_l * p.g
+    _, _, Cw = wk_state_space()
+    Q = _zeros(N_X, N_X)
+
+    def add_outer(row, wgt):
+        for i, a in enumerate(row):
+            if a:
+                for j, b in enumerate(row):
+                    if b:
+                        Q[i][j] += wgt * h * a * b
+
+    add_outer([0.0] * 30 + list(Cw), 1.0)
+    for i, (x, y) in enumerate(p.corners):
+        s = [0.0] * N_X
+        s[:3] = [1.0, -x, y]
+        s[3 + i] = -1.0
+        add_outer(s, w_s / 0.01 ** 2)
+        t = [0.0] * N_X
+        t[3 + i], t[14 + i] = -p.k_t, p.k_t
+        add_outer(t, w_t / F0 ** 2)
+    return Q, _eye(4, rho * h)
+
+
 def dare_sda(Phi, Gam, Q, R, tol: float = 1e-11, max_iter: int = 60):
     """P of the DARE P = Phi^T P Phi - Phi^T P Gam (R + Gam^T P Gam)^-1 Gam^T P Phi + Q by (L3)."""
     n = len(Phi)
@@ -220,8 +341,9 @@ def dare_sda(Phi, Gam, Q, R, tol: float = 1e-11, max_iter: int = 60):
 
 def lqr(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float = 0.01, w_s: float = 0.3,
         w_t: float = 0.3, speed: float = 80.0 / 3.6, dt_design: float = 1e-3):
-    """The gains of (L4), rows FL, FR, RL, RR, columns s (4), d (4), v_z, theta', phi', z_u' (4),
-    F_m (4), x_w (6) [N per unit], and the projection's relative residual."""
+    """The gains of (L4) designed on (L5) at the communication step dt_design, rows FL, FR, RL, RR,
+    columns s (4), d (4), v_z, theta', phi', z_u' (4), F_m (4), F_m,prev (4), u_prev (4, N: the
+    last step's F_ref - F_nom), x_w (6) [N per unit], and the projection's relative residual."""
     p = p if p is not None else FullCarParameters()
     for name, v in (("f_act", f_act), ("rho", rho), ("dt_design", dt_design)):
         if not (math.isfinite(v) and v > 0.0):
@@ -229,27 +351,32 @@ def lqr(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float = 0
     for name, v in (("w_s", w_s), ("w_t", w_t)):
         if not (math.isfinite(v) and v >= 0.0):
             raise ValueError(f"ride design: {name} = {v!r} must be finite and >= 0")
-    A, B, Q, R = design_matrices(p, f_act, rho, w_s, w_t, speed)
-    Phi, Gam = expm_with_input(A, B, dt_design)
-    Qd, Rd = _scale(Q, dt_design), _scale(R, dt_design)
+    Phi, Gam = delayed_model(p, f_act, dt_design, speed)
+    Qd, Rd = delayed_cost(p, rho, w_s, w_t, dt_design)
     P = dare_sda(Phi, Gam, Qd, Rd)
     GtP = _mul(_T(Gam), P)
-    K = _solve(_add(Rd, _mul(GtP, Gam)), _mul(GtP, Phi))  # u = -K x, u in units of F_0
+    K = _solve(_add(Rd, _mul(GtP, Gam)), _mul(GtP, Phi))  # u = -K X, u in units of F_0
     F0 = p.m_l * p.g
     K = _scale(K, F0)
-    # project [q (7), z_r (4)] onto [s (4), d (4)]
+    return project_gains(p, K)
+
+
+def project_gains(p: FullCarParameters, K):
+    """(L4) from the state gains K [4 x 36] of (L5) (u in N): the positions [q, z_r] projected onto the
+    measured travels and tyre deflections (least squares); the gains and the relative residual."""
+    F0 = p.m_l * p.g
     Tm = _zeros(8, 11)
     for i, (x, y) in enumerate(p.corners):
         Tm[i][:3] = [1.0, -x, y]
         Tm[i][3 + i] = -1.0
         Tm[4 + i][3 + i] = 1.0
         Tm[4 + i][7 + i] = -1.0
-    Kpos = [row[:7] + row[14:18] for row in K]
-    # Krel = Kpos Tm^T (Tm Tm^T)^-1
+    Kpos = [list(row[:7]) + list(row[14:18]) for row in K]
     TTt = _mul(Tm, _T(Tm))
     Krel = _T(_solve(TTt, _T(_mul(Kpos, _T(Tm)))))
     back = _mul(Krel, Tm)
     num = sum((a - b) ** 2 for ra, rb in zip(Kpos, back) for a, b in zip(ra, rb))
     den = sum(a * a for r in Kpos for a in r)
-    gains = [Krel[i] + K[i][7:14] + K[i][18:22] + K[i][22:28] for i in range(4)]
+    gains = [list(Krel[i]) + list(K[i][7:14]) + list(K[i][18:26]) + [k / F0 for k in K[i][26:30]]
+             + list(K[i][30:36]) for i in range(4)]
     return gains, math.sqrt(num / den) if den > 0 else 0.0

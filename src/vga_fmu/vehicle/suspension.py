@@ -54,12 +54,21 @@ design inputs f_act_ride (the actuator's force bandwidth), rho_ride, w_s_ride, w
 speed_ride; the integrals, the levelling filter and the feed-forward stay:
 
     F_ref,i = F_nom + dF_i / MR + dF_lqr,i, bounded to [F_min, F_max]                 (C7)
-    dF_lqr = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m + K_x x_w)
+    dF_lqr = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m + K_P F_m,prev
+               + K_u u_prev + K_x x_w)
 
 (dF_i of (C5) with c_sky = k_level = k_att = 0; z_u,i' = v_b,i - s_i' the wheel velocities; d_i
-the tyre deflections z_u,i - z_r,i; F_m the controller's model of the actuators' force
-loops, F_m' = omega_act (F_ref - F_nom - F_m), driven by the bounded references; x_w the Wk filter
-of the seat acceleration). The seat acceleration is the controller's own estimate from (F4)-(F8)
+the tyre deflections z_u,i - z_r,i; F_m the controller's model of the actuators' forces at this
+communication point, F_m,prev at the last one, u_prev the last bounded reference F_ref - F_nom;
+x_w the Wk filter of the seat acceleration). The design is the discrete LQR on the
+co-simulation's exchange ((L5) of :mod:`vga_fmu.vehicle.ride_lqr`): the actuator continues
+F_ref linearly from the last communication point through its force loop, and the car feels the
+actuator's force one step later. The actuator model is that force loop over a step,
+
+    F_m,k+1 = a F_m,k + (1 - a) u_k + b (u_k - u_k-1),  a = e^(-omega_act h),
+    b = 1 - (1 - a) / (omega_act h)                                                     (C9)
+
+(F' = omega_act (u_k + (u_k - u_k-1) s / h - F), exact). The seat acceleration is the controller's own estimate from (F4)-(F8)
 and (F11) with the measured travels and travel rates, its actuator model and a_x, a_y:
 
     F_i = -k_s s_i - c_s s_i' + F_arb,i + MR F_m,i,   a_seat = z'' - x_s theta'' + y_s phi''        (C8)
@@ -69,9 +78,8 @@ with the tilted weight of (F7), (F8) from the body's heave z, pitch theta and ro
 and the road heights z_r,i under the wheels (an ideal stand-in for the tyre deflections: in a car
 a wheel accelerometer's observer or a preview sensor). No accelerometer or tyre-load input: both
 have direct feedthrough from the actuator forces or the road and would close an algebraic loop
-through the actuators. F_m and x_w are advanced exactly over a
-step for held inputs (a zero-order hold: the design is the discrete LQR at the controller's
-step). Standard library only.
+through the actuators. x_w is advanced exactly over a step for its input held (the seat
+acceleration at the communication point), F_m by (C9). Standard library only.
 """
 
 from __future__ import annotations
@@ -80,7 +88,7 @@ import math
 
 from ..parameters import Geometry, check, default
 from .full_car import FullCarParameters
-from .ride_lqr import expm_with_input, lqr, wk_state_space
+from .ride_lqr import lqr, wk_step
 from .skyhook import F_range
 
 #: the design inputs of the model mode (FullCarController parameters)
@@ -137,6 +145,8 @@ class FullCarControl:
         self.h_f = self.F_Iz = self.M_Iy = self.M_Ix = 0.0
         self.ride_model = bool(ride_model)
         self.F_m = [0.0] * 4
+        self.F_m_prev = [0.0] * 4
+        self.u_prev = [0.0] * 4
         self.x_w = [0.0] * 6
         self.K = None
         if self.ride_model:
@@ -145,38 +155,30 @@ class FullCarControl:
             self.dt_ride = check("dt_control", dt_ride)
             self.K = ride_gains(p, dt=self.dt_ride, **design)
             self._omega_act = 2.0 * math.pi * design["f_act_ride"]
-            self._wk = wk_state_space()
             self._steps: dict = {}
 
     def _step_map(self, h: float):
-        """(Phi, Gam) of the controller's states [F_m (4), x_w (6)] over h for held inputs
-        [F_ref - F_nom (4), a_seat], exact (zero-order hold)."""
+        """(a, b, Phi_w, Gam_w) over h: the actuator model's (C9) coefficients a = e^(-omega h),
+        b = 1 - (1 - a) / (omega h), and the Wk filter's exact map for a held input."""
         m = self._steps.get(h)
         if m is None:
             if len(self._steps) > 8:
                 self._steps.clear()
-            Aw, Bw, _ = self._wk
             wa = self._omega_act
-            A = [[0.0] * 10 for _ in range(10)]
-            B = [[0.0] * 5 for _ in range(10)]
-            for i in range(4):
-                A[i][i] = -wa
-                B[i][i] = wa
-            for r in range(6):
-                A[4 + r][4:] = list(Aw[r])
-                B[4 + r][4] = Bw[r]
-            m = self._steps[h] = expm_with_input(A, B, h)
+            a = math.exp(-wa * h)
+            m = self._steps[h] = (a, 1.0 - (1.0 - a) / (wa * h)) + wk_step(h)
         return m
 
     def get_state(self) -> list[float]:
-        return [self.h_f, self.F_Iz, self.M_Iy, self.M_Ix] + list(self.F_m) + list(self.x_w)
+        return ([self.h_f, self.F_Iz, self.M_Iy, self.M_Ix] + list(self.F_m) + list(self.F_m_prev)
+                + list(self.u_prev) + list(self.x_w))
 
     def set_state(self, s) -> None:
         s = [float(v) for v in s]
-        if len(s) != 14:
-            raise ValueError(f"FullCarControl state has 14 values, got {len(s)}")
+        if len(s) != 22:
+            raise ValueError(f"FullCarControl state has 22 values, got {len(s)}")
         self.h_f, self.F_Iz, self.M_Iy, self.M_Ix = s[:4]
-        self.F_m, self.x_w = s[4:8], s[8:14]
+        self.F_m, self.F_m_prev, self.u_prev, self.x_w = s[4:8], s[8:12], s[12:16], s[16:22]
 
     def corner_forces(self, travels, travel_rates) -> list[float]:
         """F_i of (C8) [N]: the suspension forces on the body, with the actuator model's F_m."""
@@ -214,7 +216,7 @@ class FullCarControl:
             return [0.0] * 4
         y = (list(travels) + self.tyre_deflections(travels, body, road)
              + [v_z, pitch_rate, roll_rate] + self.wheel_velocities(v_z, pitch_rate, roll_rate, travel_rates)
-             + self.F_m + self.x_w)
+             + self.F_m + self.F_m_prev + self.u_prev + self.x_w)
         return [-sum(k * v for k, v in zip(row, y)) for row in self.K]
 
     def modal_travels(self, travels) -> tuple[float, float, float]:
@@ -260,13 +262,13 @@ class FullCarControl:
         in the model mode also F_m and x_w of (C7)."""
         F = self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road)
         if self.K is not None:
-            Phi, Gam = self._step_map(h)
+            a, b, Pw, Gw = self._step_map(h)
             lo, hi = self.F_min, self.F_max
             u = [(lo if f < lo else hi if f > hi else f) - self.F_nom for f in F]
-            u.append(self.seat_acceleration(travels, travel_rates, body, a_x, a_y))
-            x = self.F_m + self.x_w
-            x = [sum(a * b for a, b in zip(P, x)) + sum(g * v for g, v in zip(G, u)) for P, G in zip(Phi, Gam)]
-            self.F_m, self.x_w = x[:4], x[4:]
+            acc = self.seat_acceleration(travels, travel_rates, body, a_x, a_y)
+            self.x_w = [sum(p * x for p, x in zip(P, self.x_w)) + g * acc for P, g in zip(Pw, Gw)]
+            F_m = [a * f + (1.0 - a) * v + b * (v - v0) for f, v, v0 in zip(self.F_m, u, self.u_prev)]  # (C9)
+            self.F_m_prev, self.F_m, self.u_prev = self.F_m, F_m, u
         h_s, th_s, ph_s = self.modal_travels(travels)
         T = self.T_level
         if T > 0.0:
