@@ -189,26 +189,26 @@ expect:
     max: 0.0105
     reason: 9.56 mm measured, 10 % margin, and below the passive car's 10.7 mm
   seat_wk_rms_em:
-    max: 0.66
+    max: 0.48
     reason: >-
-      0.628 m/s2 measured (the EM car's LQR, -10 % against the passive car's 0.701 m/s2): 5 %
-      margin, below passive. Its 100 V winding saturates at the 48 V bus; a winding for 48 V (K_em
-      50 N/A, R_em 0.25 Ohm, the same motor constant) gives 0.447 (-36 %, docs/ride-control.md)
+      0.458 m/s2 measured (the EM car's LQR with the winding for 48 V, -35 % against the passive
+      car's 0.701 m/s2): 5 % margin, below passive. The default 100 V winding saturates at the
+      48 V bus under this law (0.628 m/s2, docs/ride-control.md)
   travel_rms_FL_em:
     max: 0.0107
-    reason: 9.64 mm measured, at most the passive car's 10.7 mm (10 % margin)
+    reason: 9.61 mm measured, at most the passive car's 10.7 mm (10 % margin)
   tyre_load_rms_FL_em:
     max: 0.226
-    reason: 0.2095 measured, at most the passive car's 0.2261 (8 % margin)
+    reason: 0.2073 measured, at most the passive car's 0.2261 (8 % margin)
   tyre_load_rms_RR_em:
     max: 0.218
-    reason: 0.1546 measured, at most the passive car's 0.2185
+    reason: 0.1541 measured, at most the passive car's 0.2185
   em_bus_power_mean:
-    value: 451.4
+    value: 654.5
     rel_tol: 0.05
     reason: >-
-      451.4 W measured at the 48 V bus for four corners over 10 s (mostly copper loss, the winding
-      voltage-limited at the bus), +-5 %
+      654.5 W measured at the 48 V bus for four corners over 10 s (mostly the copper loss of
+      1.5 kN RMS per corner), +-5 %
   vga_bus_power_mean:
     value: 342.3
     rel_tol: 0.05
