@@ -14,12 +14,16 @@ wiring: full_car_three
 # the LQR designed at initialisation for the EM actuator (f_act_ride 200 Hz, rho_ride 0.01) with the
 # travel and tyre-load weights that vga_fmu.vehicle.ride_design.design_weights gives for 80 km/h
 # (the parameters' defaults). The VGA car keeps the modal skyhook (k_att = 0): the model-based law
-# buys it 2 points more of seat Wk for ten times the power (docs, "The frontier").
+# buys it more seat Wk only for several kW and tyre load above passive (docs, "The frontier").
 # The EM actuators with a winding for the 48 V bus (the same motor constant K_em / sqrt(R_em) = 100
 # N/sqrt(W) as the default 100 V winding, which saturates at the bus under this law: class C, 80
 # km/h, seat Wk 0.628 against 0.447 m/s2 with this one; docs/ride-control.md), the current loop
 # re-tuned for 200 Hz (P_em = L_em 2 pi 200 Hz, I_em = R_em 2 pi 200 Hz).
+# The VGA car's modal skyhook with the gain designed for 80 km/h
+# (vga_fmu.vehicle.ride_design.skyhook_gain: the largest c_sky up to 2500 N.s/m that keeps travel
+# and tyre load within the passive car's; the map's point function schedules it on the speed).
 components:
+  ctl: {parameters: {ride_model: false, c_sky: 2400.0}}
   em_ctl: {parameters: {ride_model: true}}
   em_FL: {parameters: &em48 {K_em: 50.0, R_em: 0.25, L_em: 2.5e-3, I_max_em: 80.0, P_em: 3.1416, I_em: 314.16}}
   em_FR: {parameters: *em48}
@@ -177,17 +181,17 @@ expect:
   seat_wk_rms_active:
     max: 0.68
     reason: >-
-      0.656 m/s2 measured (the skyhook VGA car, k_att = 0): 3.6 % margin, and below the passive
-      car's 0.701 m/s2
+      0.657 m/s2 measured (the skyhook VGA car, k_att = 0, c_sky 2400 N.s/m): 3.5 % margin, and below
+      the passive car's 0.701 m/s2
   seat_acc_rms_active:
     max: 0.80
-    reason: 0.724 m/s2 measured, 10 % margin, and below the passive car's 0.897 m/s2
+    reason: 0.726 m/s2 measured, 10 % margin, and below the passive car's 0.897 m/s2
   roll_rate_rms_active:
     max: 0.09
-    reason: 0.0760 rad/s measured, 18 % margin, and below the passive car's 0.124 rad/s
+    reason: 0.0770 rad/s measured, 17 % margin, and below the passive car's 0.124 rad/s
   travel_rms_FL_active:
     max: 0.0105
-    reason: 9.56 mm measured, 10 % margin, and below the passive car's 10.7 mm
+    reason: 9.52 mm measured, 10 % margin, and below the passive car's 10.7 mm
   seat_wk_rms_em:
     max: 0.48
     reason: >-
@@ -210,10 +214,10 @@ expect:
       654.5 W measured at the 48 V bus for four corners over 10 s (mostly the copper loss of
       1.5 kN RMS per corner), +-5 %
   vga_bus_power_mean:
-    value: 342.3
+    value: 327.6
     rel_tol: 0.05
-    reason: 342.3 W measured at the 48 V bus for four corners over 10 s (331.0 W at the terminals), +-5 %
+    reason: 327.6 W measured at the 48 V bus for four corners over 10 s (309.7 W at the terminals), +-5 %
   vga_power_mean:
-    value: 331.0
+    value: 309.7
     rel_tol: 0.05
-    reason: 331.0 W measured at the terminals for four corners (from E_elec over 10 s), +-5 %
+    reason: 309.7 W measured at the terminals for four corners (from E_elec over 10 s), +-5 %

@@ -85,6 +85,7 @@ TIERS = {
     "test_reference": "fmu",
     "test_report": "fmu",
     "test_ride_design": "fmu",
+    "test_ride_map": "e2e",
     "test_road": "fmu",
     "test_scenario_safety": "fmu",
     "test_skyhook": "fmu",

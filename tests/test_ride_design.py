@@ -3,6 +3,7 @@ linear model that predicts it (vga_fmu.vehicle.ride_design) and the never-worse-
 property of both laws on shortened runs (docs/full-vehicle.md, "Model-based ride control")."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -224,3 +225,28 @@ def test_default_weights_are_the_designs():
 
     w = rd.design_weights(default("f_act_ride"), default("rho_ride"), 3.6 * default("speed_ride"))
     assert (default("w_s_ride"), default("w_t_ride")) == pytest.approx(w, rel=1e-3)
+
+
+def test_skyhook_gain_is_scheduled_on_the_speed():
+    """The skyhook gain keeps the linear model's travel and tyre load within the passive car's (beta =
+    0.998) where it can, and is lower the slower the car (the wheelbase filter); the shipped ride
+    scenario's c_sky is the design for its 80 km/h, and the map's point function sets the design for
+    each point's speed."""
+    import yaml
+
+    from vga_fmu.parameters import default
+    from vga_fmu.sweep.points import _ride_overrides, road_scenario
+
+    c = {v: rd.skyhook_gain(v) for v in rd.DESIGN_SPEEDS_KMH}
+    assert c[50.0] < c[80.0] <= c[120.0] <= default("c_sky")
+    car = rd.CarModel(P)
+    for v in (80.0, 120.0):
+        a = rd.Predictor(car, None, rd.SKYHOOK_F_ACT).mean_squares(v / 3.6)
+        b = rd.Predictor(car, rd.skyhook_law(FullCarControl(P, c_sky=c[v])), rd.SKYHOOK_F_ACT).mean_squares(v / 3.6)
+        assert np.max(np.sqrt(b["F_tyre"] / a["F_tyre"])) <= 0.998 + 1e-3
+        assert np.sqrt(b["a_seat_wk"][0] / a["a_seat_wk"][0]) < 1.0
+    scen = Path(__file__).resolve().parents[1] / "scenarios" / "full_car_iso8608_C.yaml"
+    doc = yaml.safe_load(scen.read_text())
+    assert doc["components"]["ctl"]["parameters"]["c_sky"] == c[80.0]
+    doc, ov = road_scenario({"road.class": "C", "road.speed_kmh": 50}, str(scen))
+    assert _ride_overrides(doc, {"road.speed_kmh": 50}, ov)["ctl.c_sky"] == c[50.0]

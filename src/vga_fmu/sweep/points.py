@@ -121,17 +121,26 @@ def ride_point(values: dict, scenario: str | None) -> dict:
     FullCarController of the scenario in its model mode (``ride_model`` true) the travel and tyre-load
     weights designed for the point's speed (:func:`vga_fmu.vehicle.ride_design.design_weights`: a
     speed-scheduled design, from the controller's ``f_act_ride`` and ``rho_ride`` as the scenario or
-    the point sets them)."""
+    the point sets them); for each FullCarController declared in its skyhook mode (``ride_model``
+    false) the skyhook gain designed for the point's speed
+    (:func:`vga_fmu.vehicle.ride_design.skyhook_gain`), unless the point sets it."""
+    return ride_metrics(values, scenario)
+
+
+def ride_metrics(values: dict, scenario: str, backend: str = "fmu") -> dict:
+    """The metrics of :func:`ride_point`'s run on a backend ("fmu", or "direct": the same slave classes
+    in this process, what the tests use)."""
     from ..cosim import run_scenario
 
     doc, overrides = road_scenario(values, scenario)
     overrides.update(_ride_overrides(doc, values, overrides))
-    return _numbers(run_scenario(doc, overrides=overrides, base_dir=Path(scenario).resolve().parent).metrics)
+    return _numbers(run_scenario(doc, overrides=overrides, base_dir=Path(scenario).resolve().parent,
+                                 backend=backend).metrics)
 
 
 def _ride_overrides(doc: dict, values: dict, overrides: dict) -> dict:
     from ..parameters import default
-    from ..vehicle.ride_design import design_weights
+    from ..vehicle.ride_design import design_weights, skyhook_gain
 
     speed = values.get("road.speed_kmh")
     if speed is None:
@@ -146,6 +155,11 @@ def _ride_overrides(doc: dict, values: dict, overrides: dict) -> dict:
             return overrides.get(f"{name}.{k}", params.get(k, None))
 
         model = get("ride_model")
+        if model is False or str(model).lower() == "false":
+            # a FullCarController declared in its skyhook mode: the gain scheduled on the speed
+            if f"{name}.c_sky" not in overrides:
+                out[f"{name}.c_sky"] = skyhook_gain(float(speed))
+            continue
         if not (model is True or str(model).lower() == "true"):
             continue
         f_act = float(get("f_act_ride") if get("f_act_ride") is not None else default("f_act_ride"))

@@ -466,6 +466,59 @@ def design_weights(f_act: float, rho: float, speed_kmh: float, beta: float = 0.9
     return _WEIGHTS[key]
 
 
+_SKY: dict = {}
+
+#: the VGA's force bandwidth for the skyhook's schedule: the first-order fit of its force loop at
+#: 200 N amplitude (docs/ride-control.md, "The VGA's force loop": 19.6 Hz), the forces a skyhook asks
+SKYHOOK_F_ACT = 20.0
+
+
+def skyhook_gain(speed_kmh: float, f_act: float = SKYHOOK_F_ACT, beta: float = 0.998,
+                 c_max: float | None = None) -> float:
+    """The skyhook gain c_sky [N.s/m] of the modal law (C2)-(C4) for a speed: the largest c_sky up to
+    c_max (the parameter's default) for which the linear model (D4) of the law (k_att = 0, force loops
+    at f_act) keeps every corner's travel and dynamic tyre-load RMS at most beta times the passive
+    car's on the scenarios' road (from c_max down by factors of 0.8 to the first that does, then 10
+    bisections; if none does, the gain of that grid with the least worst ratio; 3 significant
+    digits; cached). A skyhook on the body velocities loads the tyres at
+    wheel hop, the more the slower the car (the wheelbase filter takes the body modes' share of the
+    seat Wk): the speed-scheduled gain keeps the car within the passive car's tyre loads. The margin
+    1 - beta is small: the model's tyre load is close to the co-simulation's at the gains it picks (50
+    km/h, c_sky 1000: 0.998 in both), not at large ones (2500: 1.011 against 1.021)."""
+    from ..parameters import default
+    from .suspension import FullCarControl
+
+    c_max = float(default("c_sky") if c_max is None else c_max)
+    key = (float(speed_kmh), float(f_act), float(beta), c_max)
+    if key not in _SKY:
+        p = FullCarParameters()
+        car = CarModel(p)
+        V = speed_kmh / 3.6
+        a = Predictor(car, None, f_act).mean_squares(V)
+
+        def worst(c):
+            b = Predictor(car, skyhook_law(FullCarControl(p, c_sky=c)), f_act).mean_squares(V)
+            return max(np.max(np.sqrt(b["travel"] / a["travel"])), np.max(np.sqrt(b["F_tyre"] / a["F_tyre"])))
+
+        grid = [c_max * 0.8 ** k for k in range(14)]  # down to 5 % of c_max
+        hi, lo, seen = None, None, []
+        for c in grid:
+            r = worst(c)
+            seen.append((r, c))
+            if r <= beta:
+                lo = c
+                break
+            hi = c
+        if lo is None:  # none within beta: the gain of the least tyre load and travel
+            lo = min(seen)[1]
+        elif hi is not None:
+            for _ in range(10):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if worst(mid) <= beta else (lo, mid)
+        _SKY[key] = float(f"{lo:.3g}")
+    return _SKY[key]
+
+
 def skyhook_law(ctl) -> Law:
     """The linear part of the law (C1)-(C6) of a :class:`vga_fmu.vehicle.suspension.FullCarControl`
     (its bounds aside) as a :class:`Law` with the states [h_f, F_Iz, M_Iy, M_Ix]: the output matrices by

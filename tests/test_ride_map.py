@@ -1,0 +1,46 @@
+"""The comfort map with the shipped controllers (the points of sweeps/full_car_map.yaml, run by the
+sweeps' point function on the direct backend): no active car worse than the passive one in seat Wk,
+front and rear travel or dynamic tyre load, and the co-simulated EM car as the design's linear model
+of the master's loop (D5) predicts it (docs/ride-control.md)."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from vga_fmu.sweep.points import ride_metrics
+from vga_fmu.vehicle import ride_design as rd
+from vga_fmu.vehicle import ride_lqr
+from vga_fmu.vehicle.full_car import FullCarParameters
+
+pytestmark = pytest.mark.e2e
+ROOT = Path(__file__).resolve().parents[1]
+SWEEP = ROOT / "sweeps" / "full_car_map.yaml"
+SCENARIO = str(ROOT / "scenarios" / "full_car_iso8608_C.yaml")
+METRICS = ("seat_wk_rms", "travel_rms_FL", "travel_rms_RR", "tyre_load_rms_FL", "tyre_load_rms_RR")
+
+
+@pytest.fixture(scope="module")
+def ride_map():
+    grid = yaml.safe_load(SWEEP.read_text())["grid"]
+    return {(c, float(v)): ride_metrics({"road.class": c, "road.speed_kmh": v}, SCENARIO, backend="direct")
+            for c in grid["road.class"] for v in grid["road.speed_kmh"]}
+
+
+def test_active_cars_never_worse_than_passive_on_the_map(ride_map):
+    worse = [f"{c} {v:g} km/h {car} {m}: {p[f'{m}_{car}'] / p[f'{m}_passive']:.4f}"
+             for (c, v), p in ride_map.items() for car in ("active", "em") for m in METRICS
+             if p[f"{m}_{car}"] > p[f"{m}_passive"]]
+    assert not worse, "worse than passive: " + "; ".join(worse)
+
+
+def test_em_car_on_the_map_as_designed(ride_map):
+    """At class C, 50 and 80 km/h the co-simulated seat Wk ratio of the EM car is within 3 % of what the
+    linear model of the master's loop predicts for the design the controller computes."""
+    p = FullCarParameters()
+    for v in (50.0, 80.0):
+        w_s, w_t = rd.design_weights(200.0, 0.01, v)
+        K, _ = ride_lqr.lqr(p, 200.0, 0.01, w_s, w_t, v / 3.6)
+        predicted = rd.predict(p, K, 200.0, (v,))[v]["seat_wk"]
+        m = ride_map[("C", v)]
+        assert m["seat_wk_rms_em"] / m["seat_wk_rms_passive"] == pytest.approx(predicted, rel=0.03)
