@@ -37,6 +37,8 @@ def hold_set(on: bool) -> dict:
 
 def runs() -> dict:
     """key -> (scenario file stem, overrides, road class or None)."""
+    from ..parameters import default
+
     flip = hold_set(not hold_default())
     r = {
         "cornering": ("full_car_cornering", {}, None),
@@ -49,8 +51,11 @@ def runs() -> dict:
         "braking_flip": ("full_car_braking", dict(flip), None),
         "class_C_flip": ("full_car_iso8608_C", dict(flip), None),
         "class_C_nonregen": ("full_car_iso8608_C", dict(NONREGEN), None),
-        # the EM actuator's drives on a 100 V bus: what the 48 V limit (M2a) costs the EM car's ride
-        "class_C_em100V": ("full_car_iso8608_C", {f"em_{c}.U_bus": 100.0 for c in CORNERS}, None),
+        # the EM actuator with its default 100 V winding on the 48 V bus (the ride scenario sets the
+        # winding for 48 V): what the bus limit (M2a) costs that winding's ride
+        "class_C_em100V": ("full_car_iso8608_C", {f"em_{c}.{k}": default(k) for c in CORNERS
+                                                  for k in ("K_em", "R_em", "L_em", "I_max_em", "P_em", "I_em")},
+                           None),
         # the EM actuator at K_m = 50 N/sqrt(W) (R_em = 4 Ohm) in the worst-case corner: the bus limit
         "cornering_ground_km50": ("full_car_cornering", {**GROUND, **{f"em_{c}.R_em": 4.0 for c in CORNERS}}, None),
     }

@@ -255,10 +255,12 @@ def t_class_c_text(R) -> str:
         f"{f(-se['mechanical'] / T)} W of mechanical power taken from the suspension and returned: the direct "
         f"drive, with no gear and no friction, recovers what the VGA's friction turns into heat. With "
         f"non-regenerative drives (nothing returned to the bus, section 9) the VGA car costs "
-        f"{f(n['vga_bus_power_mean'])} W and the EM car {f(n['em_bus_power_mean'])} W. What the bus voltage "
-        f"costs the EM car: with its drives on a 100 V bus (`em_*.U_bus=100`) its seat Wk RMS would be "
-        f"{g(R['class_C_em100V']['seat_wk_rms_em'])} m/s2 instead of {g(c['seat_wk_rms_em'])} (the passive car's "
-        f"{g(c['seat_wk_rms_passive'])}), its bus power {f(R['class_C_em100V']['em_bus_power_mean'])} W.\n")
+        f"{f(n['vga_bus_power_mean'])} W and the EM car {f(n['em_bus_power_mean'])} W. Why the ride scenario "
+        f"gives the EM actuators a winding for the 48 V bus (K_em 50 N/A, R_em 0.25 Ohm; the same motor "
+        f"constant): with the default 100 V winding (K_em 100 N/A, R_em 1 Ohm) the bus limits the drive and "
+        f"the EM car's seat Wk RMS would be {g(R['class_C_em100V']['seat_wk_rms_em'])} m/s2 instead of "
+        f"{g(c['seat_wk_rms_em'])} (the passive car's {g(c['seat_wk_rms_passive'])}), its bus power "
+        f"{f(R['class_C_em100V']['em_bus_power_mean'])} W.\n")
 
 
 def t_bump(R) -> str:
