@@ -5,7 +5,8 @@
 # scenario's seeded left/right tracks with the road class and speed of the point; the rear
 # wheels' delay follows the speed (same wheelbase). The EM car's model-based controller takes the
 # travel and tyre-load weights designed for the point's speed (point function ride_point: a
-# speed-scheduled design, vga_fmu.vehicle.ride_design.design_weights). One command:
+# speed-scheduled design, vga_fmu.vehicle.ride_design.design_weights), the VGA car's skyhook the
+# gain designed for it (vga_fmu.vehicle.ride_design.skyhook_gain). One command:
 #   vga-fmu sweep sweeps/full_car_map.yaml --workers 2
 name: full_car_map
 scenario: ../scenarios/full_car_iso8608_C.yaml
