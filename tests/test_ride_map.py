@@ -44,3 +44,22 @@ def test_em_car_on_the_map_as_designed(ride_map):
         predicted = rd.predict(p, K, 200.0, (v,))[v]["seat_wk"]
         m = ride_map[("C", v)]
         assert m["seat_wk_rms_em"] / m["seat_wk_rms_passive"] == pytest.approx(predicted, rel=0.03)
+
+
+def test_the_docs_map_table_is_the_run(ride_map):
+    """docs/ride-control.md, section 4: every number of the map's table is this run's (rounded as printed)."""
+    text = (ROOT / "docs" / "ride-control.md").read_text()
+    section = text[text.index("## 4. The map with the shipped controllers"):text.index("## 5.")]
+    rows = [line for line in section.splitlines() if line.startswith("| ") and line[2] in "ABC"]
+    assert len(rows) == len(ride_map)
+    for line in rows:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        m = ride_map[(cells[0], float(cells[1]))]
+        assert float(cells[2]) == pytest.approx(m["seat_wk_rms_passive"], abs=5e-4)
+        for cell, name in zip(cells[3:8], METRICS):
+            vga, em = (float(x) for x in cell.split("/"))
+            assert vga == pytest.approx(m[f"{name}_active"] / m[f"{name}_passive"], abs=5e-4), (line, name)
+            assert em == pytest.approx(m[f"{name}_em"] / m[f"{name}_passive"], abs=5e-4), (line, name)
+        vga, em = (float(x) for x in cells[8].split("/"))
+        assert vga == pytest.approx(m["vga_bus_power_mean"], abs=0.05)
+        assert em == pytest.approx(m["em_bus_power_mean"], abs=0.05)
