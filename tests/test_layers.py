@@ -29,6 +29,12 @@ def test_every_module_is_in_exactly_one_layer(graph):
     assert sorted(set(layer) - set(edges)) == [], "layer entries that name no module"
 
 
+def test_every_import_names_a_module_that_exists(graph):
+    edges, _ = graph
+    found = L.unknown_imports(edges)
+    assert found == [], "imports of vga_fmu modules that do not exist:\n" + "\n".join(found)
+
+
 def test_no_import_circle(graph):
     edges, _ = graph
     found = [" -> ".join(chain) for chain in L.cycles(edges)]
@@ -80,7 +86,7 @@ def test_the_reader_finds_circles_up_imports_and_private_names(tmp_path):
             """,
         "pkg/_hidden_module.py": "",
         "pkg/_own.py": "",
-        "alone.py": "import os\n",
+        "alone.py": "import os\n\n\ndef gone():\n    from .moved import x\n    return x\n",
     })
     edges, private = L.import_graph(src)
     assert set(edges) == {"vga_fmu", "vga_fmu.low", "vga_fmu.pkg", "vga_fmu.pkg.high", "vga_fmu.pkg._hidden_module",
@@ -88,6 +94,7 @@ def test_the_reader_finds_circles_up_imports_and_private_names(tmp_path):
     assert edges["vga_fmu.low"] == {"vga_fmu.pkg.high": [2]}
     assert set(edges["vga_fmu.pkg.high"]) == {"vga_fmu.low", "vga_fmu.pkg._hidden_module", "vga_fmu.pkg._own"}
     assert L.cycles(edges) == [["vga_fmu.low", "vga_fmu.pkg.high", "vga_fmu.low"]]
+    assert L.unknown_imports(edges) == ["vga_fmu.alone -> vga_fmu.moved, line 5"]
     layers = (("bottom", "", ("vga_fmu", "vga_fmu.low", "vga_fmu.alone")),
               ("top", "", ("vga_fmu.pkg", "vga_fmu.pkg.high", "vga_fmu.pkg._hidden_module", "vga_fmu.pkg._own")))
     assert L.up_imports(edges, layers) == ["vga_fmu.low (bottom) -> vga_fmu.pkg.high (top), line 2"]

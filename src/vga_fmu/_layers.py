@@ -20,9 +20,10 @@ from pathlib import Path
 
 #: (layer name, what it is, its modules), from the ground floor up
 LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
-    ("ground", "files, the compiled-module switch, check results, plot style, progress and run reports", (
+    ("ground", "files, the compiled-module switch, check results, plot style, progress, run reports, "
+               "the per-step linear algebra, the end of a process after a fatal FMU", (
         "vga_fmu", "vga_fmu._layers", "vga_fmu.compiled", "vga_fmu.files", "vga_fmu.progress",
-        "vga_fmu.checks", "vga_fmu.plotstyle", "vga_fmu.report",
+        "vga_fmu.checks", "vga_fmu.plotstyle", "vga_fmu.report", "vga_fmu.linear", "vga_fmu.fatal",
     )),
     ("parameters", "the parameters, units and signal tables, the FMI targets", (
         "vga_fmu.parameters", "vga_fmu.fmi", "vga_fmu.fmi.units", "vga_fmu.fmi.target",
@@ -64,12 +65,13 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
         "vga_fmu.cosim.plots", "vga_fmu.cosim.run", "vga_fmu.cosim.clitools", "vga_fmu.cosim.cli",
         "vga_fmu.cosim.suite",
     )),
-    ("applications", "uses of the master: contract checks and hosts, sweeps, SSP, references", (
+    ("applications", "uses of the master: contract checks and hosts, sweeps, SSP, references, the docs' "
+                     "generated tables", (
         "vga_fmu.contract.host", "vga_fmu.contract.behaviour", "vga_fmu.contract.cli",
         "vga_fmu.contract.__main__", "vga_fmu.hostenv", "vga_fmu.reference", "vga_fmu.ssp",
         "vga_fmu.sweep", "vga_fmu.sweep.spec", "vga_fmu.sweep.cache", "vga_fmu.sweep.executors",
         "vga_fmu.sweep.ship", "vga_fmu.sweep.plot", "vga_fmu.sweep.points", "vga_fmu.sweep.engine",
-        "vga_fmu.sweep.report", "vga_fmu.sweep.cli",
+        "vga_fmu.sweep.report", "vga_fmu.sweep.cli", "vga_fmu.docgen",
     )),
     ("paper", "the paper's figures and the full-car study through the product (vga-fmu paper)", (
         "vga_fmu.analysis", "vga_fmu.analysis.figures", "vga_fmu.analysis.power", "vga_fmu.analysis.plots",
@@ -240,6 +242,12 @@ def cycles(edges: dict[str, dict[str, list[int]]]) -> list[list[str]]:
     return out
 
 
+def unknown_imports(edges: dict[str, dict[str, list[int]]]) -> list[str]:
+    """Each import of a ``vga_fmu`` module that does not exist (moved or renamed), as ``"a -> b, line N"``."""
+    return [f"{mod} -> {target}, line {lines[0]}" for mod in sorted(edges)
+            for target, lines in sorted(edges[mod].items()) if target not in edges]
+
+
 def up_imports(edges: dict[str, dict[str, list[int]]], layers=LAYERS) -> list[str]:
     """Each import of a module in a higher layer, as ``"a (layer) -> b (layer), line N"``."""
     layer = layer_of(layers)
@@ -260,6 +268,7 @@ def main() -> int:
     found = {
         "modules in no layer": missing,
         "layer entries without a module": gone,
+        "imports of modules that do not exist": unknown_imports(edges),
         "import circles": [" -> ".join(c) for c in cycles(edges)],
         "imports up the layers": up_imports(edges),
         "private names of other modules": [f"{m}, line {n}: {name}" for m, n, name in sorted(private)],

@@ -14,7 +14,7 @@ from pathlib import Path
 
 
 from .clitools import (Progress, Terminated, add_run_options, interruptible, log_once,  # noqa: F401 - here too
-                       on_signals, on_sigterm, parse_sets, rtf_text)
+                       on_signals, on_sigterm, parse_sets, print_metrics, rtf_text, verbose_lines)
 
 
 def cmd_run(args) -> int:
@@ -23,7 +23,6 @@ def cmd_run(args) -> int:
 
 def _run(args) -> int:
     from . import CosimError, ScenarioError, load_scenario, run_scenario
-    from ..report import unit_text
     from .outdir import OutputError, check_out_dir
 
     try:
@@ -61,12 +60,10 @@ def _run(args) -> int:
     print(f"{sc.name}: {s['backend']} backend, {s['algorithm']}, step {sc.step:g} s, "
           f"stop {sc.stop_time:g} s, {rtf_text(s['real_time_factor'])}")
     print(f"  per-step code: {s['provenance']['per_step_code']}")
-    for name, value in res.metrics.items():
-        unit = unit_text(s["metric_definitions"][name]["unit"])
-        if isinstance(value, dict):  # an energy split: one line per term
-            print(f"  {name}: " + ", ".join(f"{k} {v:.6g}" for k, v in value.items()) + f" [{unit}]")
-            continue
-        print(f"  {name:32s} {value:12.6g} {unit}")
+    if getattr(args, "verbose", False):
+        for line in verbose_lines(s):
+            print(line)
+    print_metrics(res.metrics, s["metric_definitions"], verbose=getattr(args, "verbose", False))
     print(f"wrote {', '.join(str(f) for f in res.files)}")
     return _report_expectations(res.expectations)
 

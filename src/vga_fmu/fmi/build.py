@@ -31,6 +31,7 @@ import ast
 import hashlib
 import importlib
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -379,3 +380,20 @@ def build_all(out_dir: str | Path = DEFAULT_OUT, names=None, force: bool = False
             progress(f"up to date {target}")
         paths.append(target)
     return paths
+
+
+def describe(path, problems: int | None = None) -> str:
+    """One line about a built FMU for ``vga-fmu build -v``: size, SHA-256 (first 12 hex digits), FMI
+    version, the per-step code it runs on this interpreter and, if given, its validation problems."""
+    import zipfile
+
+    from ..compiled import fmu_status
+
+    path = Path(path)
+    data = path.read_bytes()
+    with zipfile.ZipFile(path) as z:
+        head = z.read("modelDescription.xml")[:400].decode("utf-8", "replace")
+    m = re.search(r'fmiVersion="([^"]+)"', head)
+    line = (f"  {path.name}: {len(data) / 1e6:.2f} MB, sha256 {hashlib.sha256(data).hexdigest()[:12]}, "
+            f"FMI {m.group(1) if m else '?'}, per-step code: {fmu_status(path)}")
+    return line + ("" if problems is None else f", {problems} validation problem(s)")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-from .build import DEFAULT_OUT, build_all
+from .build import DEFAULT_OUT, build_all, describe
 
 
 def main(argv=None) -> int:
@@ -20,6 +20,8 @@ def main(argv=None) -> int:
     ap.add_argument("--fmi", choices=("2", "3"), default="2",
                     help="FMI version: 2 (default) or 3 (FMI 3.0 from the same definitions; vga_fmu.fmi.build3)")
     ap.add_argument("-q", "--quiet", action="store_true", help="print only problems and the last line")
+    ap.add_argument("-v", "--verbose", action="store_true",
+                    help="also each FMU's size, SHA-256, FMI version, per-step code and validation problems")
     args = ap.parse_args(argv)
     say = (lambda _msg: None) if args.quiet else print
     if args.fmi == "3":
@@ -39,6 +41,11 @@ def main(argv=None) -> int:
             for pr in problems:
                 print(f"{p.name}: {pr}", file=sys.stderr)
             bad += len(problems)
+            if args.verbose:
+                print(describe(p, len(problems)))
         print(f"validated {len(paths)} FMU(s): {bad} problem(s)")
         return 1 if bad else 0
+    if args.verbose:
+        for p in paths:
+            print(describe(p))
     return 0
