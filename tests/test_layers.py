@@ -86,7 +86,7 @@ def test_the_reader_finds_circles_up_imports_and_private_names(tmp_path):
             """,
         "pkg/_hidden_module.py": "",
         "pkg/_own.py": "",
-        "alone.py": "import os\n\n\ndef gone():\n    from .moved import x\n    return x\n",
+        "alone.py": "import os\n\n\ndef gone():\n    from .moved import x\n    from ..above import y\n    return x, y\n",
     })
     edges, private = L.import_graph(src)
     assert set(edges) == {"vga_fmu", "vga_fmu.low", "vga_fmu.pkg", "vga_fmu.pkg.high", "vga_fmu.pkg._hidden_module",
@@ -94,7 +94,8 @@ def test_the_reader_finds_circles_up_imports_and_private_names(tmp_path):
     assert edges["vga_fmu.low"] == {"vga_fmu.pkg.high": [2]}
     assert set(edges["vga_fmu.pkg.high"]) == {"vga_fmu.low", "vga_fmu.pkg._hidden_module", "vga_fmu.pkg._own"}
     assert L.cycles(edges) == [["vga_fmu.low", "vga_fmu.pkg.high", "vga_fmu.low"]]
-    assert L.unknown_imports(edges) == ["vga_fmu.alone -> vga_fmu.moved, line 5"]
+    assert L.unknown_imports(edges) == ["vga_fmu.alone -> vga_fmu.<..above beyond the package>, line 6",
+                                        "vga_fmu.alone -> vga_fmu.moved, line 5"]
     layers = (("bottom", "", ("vga_fmu", "vga_fmu.low", "vga_fmu.alone")),
               ("top", "", ("vga_fmu.pkg", "vga_fmu.pkg.high", "vga_fmu.pkg._hidden_module", "vga_fmu.pkg._own")))
     assert L.up_imports(edges, layers) == ["vga_fmu.low (bottom) -> vga_fmu.pkg.high (top), line 2"]

@@ -112,6 +112,8 @@ def _absolute(module: str, is_package: bool, node: ast.ImportFrom) -> str:
     if node.level == 0:
         return node.module or ""
     base = module.split(".") if is_package else module.split(".")[:-1]
+    if node.level - 1 >= len(base):  # beyond the top-level package: an import error, reported as such
+        return f"{PACKAGE}.<{'.' * node.level}{node.module or ''} beyond the package>"
     base = base[:len(base) - (node.level - 1)]
     return ".".join(base + ([node.module] if node.module else []))
 

@@ -72,7 +72,7 @@ def plot_splits(ax, splits: dict) -> None:
     negative ones down, the bus energy as a black marker with its value and the residual in J. The
     legend lists the terms that can be seen (at least 1 % of the largest bar); the others are named
     under the axes with their largest magnitude."""
-    from ..plotstyle import number_text
+    from .plotstyle import number_text
 
     labels = list(splits)
     x = np.arange(len(labels))
