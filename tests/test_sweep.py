@@ -513,3 +513,18 @@ def test_scenario_point_spreads_an_energy_split_into_numbers(monkeypatch):
     monkeypatch.setattr(cosim, "run_scenario", lambda scenario, overrides: fake)
     assert scenario_point({}, "x.yaml") == {"vga_power_mean": 116.6, "vga_energy_split.bus": 1229.2,
                                             "vga_energy_split.friction": 1035.1, "vga_energy_split.closure": 2.5e-5}
+
+
+def test_a_folder_a_sweep_is_starting_to_write_is_not_foreign(tmp_path):
+    """Between a starting sweep's write probe and its marker, a second sweep started at the same time
+    does not take the folder for someone else's: it goes on to the lock, which names the first."""
+    from vga_fmu.sweep.cache import MARKER, check_out_dir
+
+    out = tmp_path / "out"
+    (out / "cache").mkdir(parents=True)
+    (out / "cache" / ".probe-1234").write_text("")
+    (out / f".{MARKER}.k3j_x9.tmp").write_text("{}")
+    check_out_dir(out, "b")  # accepted
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(S.OutputError, match=r"holds files this tool did not write \(notes.txt\)"):
+        check_out_dir(out, "b")

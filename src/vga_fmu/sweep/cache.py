@@ -147,9 +147,12 @@ def check_out_dir(out_dir, sweep_name: str | None = None) -> None:
             raise OutputError(f"cannot read the output folder {out_dir}: {e.strerror or e}") from None
         if entries and MARKER not in entries:
             own = {"sweep.csv", "sweep.png", "report.html", "cache"}
-            point = re.compile(r"^(\.)?[0-9a-f]{24}\.json(\.[A-Za-z0-9_]+\.tmp)?$")
-            foreign = [n + ("/" if p.is_dir() else "") for n, p in entries.items() if n not in own
-                       or (n == "cache") != p.is_dir() or p.is_symlink()]
+            point = re.compile(r"^(\.)?[0-9a-f]{24}\.json(\.[A-Za-z0-9_]+\.tmp)?$|^\.probe-[0-9]+$")
+            # a sweep starting now in this folder: its marker half written (vga_fmu.files.atomic_output)
+            starting = re.compile(rf"^\.{re.escape(MARKER)}\.[A-Za-z0-9_]+\.tmp$")
+            foreign = [n + ("/" if p.is_dir() else "") for n, p in entries.items()
+                       if (n not in own and not starting.match(n)) or (n == "cache") != p.is_dir()
+                       or p.is_symlink()]
             cache = entries.get("cache")
             if not foreign and (cache is None or not cache.is_dir()):
                 foreign = sorted(entries)  # an older sweep folder always has its cache/
