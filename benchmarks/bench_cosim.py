@@ -21,7 +21,7 @@ may use). Configurations:
 * ``library loop``: :func:`vga_fmu.actuator.simulate` at 1e-4 s, the
   in-process cascade without any master (a floor, not a backend).
 
-Targets (issue 3): fmu >= 2x real time on one core, fmu/direct <= 3.
+Targets: fmu >= 2x real time on one core, fmu/direct <= 3.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Real-time factor of the VGA car alone through the master (issue 10, item 9).
+"""Real-time factor of the VGA car alone through the master.
 
     python benchmarks/bench_full_car.py [--stop 5] [--repeat 3] [--cpu N] [--json FILE]
 

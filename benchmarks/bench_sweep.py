@@ -6,7 +6,7 @@
 Runs every point afresh (an empty cache folder: a temporary one unless --out
 is given) and prints the wall time, the number of co-simulations, the
 simulated seconds they add up to and the aggregate real-time factor.
-Target (issue 4): under 2 minutes on the 2-core machine with local processes.
+Target: under 2 minutes on the 2-core machine with local processes.
 The FMUs are built (if stale) before the clock starts.
 """
 

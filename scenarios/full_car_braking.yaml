@@ -1,4 +1,4 @@
-# Braking at 0.6 g from 80 km/h to standstill (issue 10, docs/full-vehicle.md): the three cars
+# Braking at 0.6 g from 80 km/h to standstill (docs/full-vehicle.md): the three cars
 # of wiring full_car_three on a flat road. Longitudinal acceleration (forward positive): 0 until
 # 1 s, ramped linearly to -0.6 g = -5.886 m/s2 at 1.5 s, held until 4.9 s, ramped back to 0 at
 # 5.1 s (the stop: 0.5 x 0.5 + 3.4 + 0.5 x 0.2 s at 0.6 g take 22.1 m/s of the 22.2 m/s =

@@ -1,4 +1,4 @@
-# A 50 mm speed bump under the left wheels only at 30 km/h (issue 10, item 2; docs/full-vehicle.md,
+# A 50 mm speed bump under the left wheels only at 30 km/h (docs/full-vehicle.md,
 # section 5): the three cars of wiring full_car_three. Raised-cosine bump, 0.5 m long, starting 5 m
 # down the road under the front left wheel; the rear left wheel meets it wheelbase / speed =
 # 2.888 m / 8.333 m/s = 0.34656 s later (the road signal's delay); the right wheels stay on a

@@ -1,4 +1,4 @@
-# Steady cornering at 0.5 g (issue 10, docs/full-vehicle.md): three cars on a flat road
+# Steady cornering at 0.5 g (docs/full-vehicle.md): three cars on a flat road
 # (wiring full_car_three): passive, with four VGAs, with four direct-drive electromagnetic
 # actuators, the two active cars under the same controller (feed-forward of m h a_y, attitude
 # integrals). Lateral acceleration (to the left, a left turn): 0 until 1 s, ramped linearly to

@@ -1,4 +1,4 @@
-# Ride on an ISO 8608 class C road at 80 km/h (issue 10, docs/full-vehicle.md): the three cars
+# Ride on an ISO 8608 class C road at 80 km/h (docs/full-vehicle.md): the three cars
 # of wiring full_car_three on the same four-wheel road. Left and right tracks: independent
 # seeded class C profiles (seeds 1 and 2; a simplification: measured tracks are coherent at long
 # wavelengths, so independent tracks overstate the roll input there); each rear wheel runs on

@@ -1,4 +1,4 @@
-# Passive versus VGA-skyhook over a bump (issue 5): a road speed hump, 7.5 cm high
+# Passive versus VGA-skyhook over a bump: a road speed hump, 7.5 cm high
 # and 3.7 m long (raised cosine), at 30 km/h: 0.44 s over it, reached at 0.6 s.
 # As quarter_car_iso8608_C.yaml: `passive` holds F_act at m_l g, `car` carries the
 # VGA under skyhook control (wiring quarter_car), both on the same road. The linear

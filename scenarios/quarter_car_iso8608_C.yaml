@@ -1,4 +1,4 @@
-# Passive versus VGA-skyhook on an ISO 8608 class C road at 80 km/h (issue 5).
+# Passive versus VGA-skyhook on an ISO 8608 class C road at 80 km/h.
 # Two quarter cars on the same road in one run: `passive` holds F_act at the static
 # load m_l g (the actuator locked at gamma = 0: the passive spring and damper only);
 # `car` is the same car with the VGA (VgaActuator) under skyhook control (wiring

@@ -138,7 +138,7 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "designed: L*omega_c/K, docs/model.md"),
         _p("I_m", _R * _OMEGA_C / _K, "V/(N.m.s)", "Current PI integral gain on the moment error",
            "designed: R*omega_c/K, docs/model.md", NONNEGATIVE),
-        # vehicle integration (issue 5): quarter car and skyhook, docs/vehicle-integration.md.
+        # vehicle integration: quarter car and skyhook, docs/vehicle-integration.md.
         # Not from the paper: a passenger-car corner with m_s = m_l (Table I) and the
         # ride targets of Gillespie, Fundamentals of Vehicle Dynamics (SAE 1992), ch. 5.
         _p("m_s", 350.0, "kg", "Sprung (body) mass of the quarter car",
@@ -160,7 +160,7 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "(implicit trapezoidal rule)", "docs/vehicle-integration.md", _DT_VEHICLE_MIN),
         _p("c_sky", 2500.0, "N.s/m", "Skyhook damping coefficient on the body velocity",
            "about half the critical damping of the body; docs/vehicle-integration.md", NONNEGATIVE),
-        # ride-height levelling of the skyhook law (issue 8), vga_fmu.skyhook (S1)-(S3): designed
+        # ride-height levelling of the skyhook law, vga_fmu.skyhook (S1)-(S3): designed
         # for a body carried by the VGA alone (k_s = 0), docs/vehicle-integration.md, section 5
         _p("k_level", 4000.0, "N/m", "Levelling stiffness on the filtered suspension travel (0: none)",
            "designed: (c_s + c_sky)/(4 T_level), critically damped levelling; docs/vehicle-integration.md",
@@ -173,7 +173,7 @@ PARAMETERS: dict[str, ParameterInfo] = {
         _p("F_level_max", 1500.0, "N", "Bound on the levelling integral force (anti-windup)",
            "designed: a payload of +-150 kg, leaving 0.8 kN of the force range at alpha = 0 for the ride; "
            "docs/vehicle-integration.md", NONNEGATIVE),
-        # road inputs (issue 5): the RoadProfile FMU, vga_fmu.roadgen, docs/vehicle-integration.md
+        # road inputs: the RoadProfile FMU, vga_fmu.roadgen, docs/vehicle-integration.md
         _p("speed", 80.0 / 3.6, "m/s", "Vehicle speed over the road", "80 km/h; docs/vehicle-integration.md"),
         _p("Gd_n0", 256e-6, "m3", "ISO 8608 displacement PSD Gd(n0) at n0 = 0.1 cycles/m (class C: 256e-6; "
            "0: no random profile)", "ISO 8608 class C (geometric mean); vga_fmu.roadgen", NONNEGATIVE),
@@ -192,7 +192,7 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "vga_fmu.roadgen (G2)", ANY),
         _p("road_delay", 0.0, "s", "Delay of the road (a rear wheel: wheelbase / speed); flat before it",
            "vga_fmu.roadgen (G4)", NONNEGATIVE),
-        # full vehicle (issue 10): FullCar, vga_fmu.vehicle.full_car (F1)-(F11); docs/full-vehicle.md,
+        # full vehicle: FullCar, vga_fmu.vehicle.full_car (F1)-(F11); docs/full-vehicle.md,
         # "Parameters". A mid-size saloon after the BMW 530i (E60) of the electromagnetic-suspension
         # study of Gysen et al., IEEE TVT 59(3), 2010: published dimensions where stated, otherwise
         # documented estimates. The corners (m_u, k_s, c_s, k_t, c_t, l, m_l) are the quarter car's.
@@ -229,7 +229,7 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "estimate: hip point 1.35 m behind the front axle; docs/full-vehicle.md", ANY),
         _p("y_seat", 0.37, "m", "Driver's seat left of the centre of gravity (left-hand drive)",
            "estimate: half the interior width; docs/full-vehicle.md", ANY),
-        # suspension control of the full car (issue 10): vga_fmu.vehicle.suspension (C1)-(C6); the
+        # suspension control of the full car: vga_fmu.vehicle.suspension (C1)-(C6); the
         # heave part uses c_sky, k_level, T_level, ki_level, F_level_max per corner, as the Skyhook
         _p("k_att", 0.0, "N/m", "Attitude stiffness on the roll and pitch travel modes, per corner equivalent "
            "(0: attitude by the feed-forward and the integral alone)",
@@ -261,7 +261,7 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "designed by vga_fmu.vehicle.ride_design.design, as w_s_ride", NONNEGATIVE),
         _p("speed_ride", 80.0 / 3.6, "m/s", "Design speed of the ride design (its road model's lower band edge)",
            "80 km/h, the shipped scenario's; docs/full-vehicle.md"),
-        # direct-drive electromagnetic baseline (issue 10): EmActuator, vga_fmu.vehicle.em_actuator
+        # direct-drive electromagnetic baseline: EmActuator, vga_fmu.vehicle.em_actuator
         # (M1)-(M6), a tubular permanent-magnet actuator with a passive spring carrying the static
         # load after Gysen et al., IEEE TVT 59(3), 2010; the values are documented estimates
         # (docs/full-vehicle.md, "The electromagnetic baseline")

@@ -32,7 +32,7 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "I_ref": ("A", "Motor current reference M_ref/K bounded to +-I_max, eq. (29)"),
     "P_elec": ("W", "Electrical power U*I taken by the motor"),
     "E_elec": ("J", "Electrical energy, integral of P_elec"),
-    # vehicle integration (issue 5): quarter car and skyhook, docs/vehicle-integration.md
+    # vehicle integration: quarter car and skyhook, docs/vehicle-integration.md
     "z_r": ("m", "Road height under the tyre, up positive"),
     "z_s": ("m", "Body (sprung mass) displacement from the design position, up positive"),
     "z_u": ("m", "Wheel (unsprung mass) displacement from the design position, up positive"),
@@ -41,7 +41,7 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "travel": ("m", "Suspension travel z_s - z_u from the design position, extension positive"),
     "tyre_deflection": ("m", "Dynamic tyre deflection z_r - z_u (compression positive, static part excluded)"),
     "F_tyre_dyn": ("N", "Dynamic tyre load k_t*(z_r - z_u) + c_t*(dz_r - dz_u) (static load excluded)"),
-    # full vehicle (issue 10): FullCar, the full-car controller and the electromagnetic baseline,
+    # full vehicle: FullCar, the full-car controller and the electromagnetic baseline,
     # docs/full-vehicle.md; corners FL, FR, RL, RR (front/rear, left/right)
     "a_x": ("m/s2", "Longitudinal acceleration of the manoeuvre (forward positive: braking is negative)"),
     "a_y": ("m/s2", "Lateral acceleration of the manoeuvre (to the left positive: a left turn)"),
@@ -167,7 +167,7 @@ BASE_UNITS: dict[str, tuple[int, int, int, int, int]] = {
     # road inputs (RoadProfile): ISO 8608 PSD Gd(n0) in m^3, spatial frequencies in cycles/m
     "m3": (0, 3, 0, 0, 0),
     "1/m": (0, -1, 0, 0, 0),
-    # full vehicle and the electromagnetic baseline (issue 10)
+    # full vehicle and the electromagnetic baseline
     "N/A": (1, 1, -2, -1, 0),
     "V/A": (1, 2, -3, -2, 0),
     "V/(A.s)": (1, 2, -4, -2, 0),

@@ -1,5 +1,5 @@
 """The direct-drive electromagnetic baseline: a tubular permanent-magnet actuator (TPMA) with a
-passive spring carrying the static load (issue 10; docs/full-vehicle.md, "The electromagnetic
+passive spring carrying the static load (docs/full-vehicle.md, "The electromagnetic
 baseline").
 
 After Gysen, Paulides, Janssen and Lomonova, "Active electromagnetic suspension

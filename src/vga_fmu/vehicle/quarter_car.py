@@ -1,4 +1,4 @@
-"""A quarter car with the VGA as its suspension actuator (issue 5; docs/vehicle-integration.md).
+"""A quarter car with the VGA as its suspension actuator (docs/vehicle-integration.md).
 
 Coordinates (all SI, up positive): z_s, z_u are the displacements of the body
 (sprung mass m_s) and of the wheel (unsprung mass m_u) from the design position,

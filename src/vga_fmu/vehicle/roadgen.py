@@ -1,6 +1,6 @@
 """The road generator: road height under the tyre at any time, from a few parameters.
 
-One generator for every place a road is needed (issue 5): the master's road
+One generator for every place a road is needed: the master's road
 signals (:mod:`vga_fmu.cosim.signals`, evaluated on the whole grid by numpy in
 :mod:`vga_fmu.vehicle.road`), the ``RoadProfile`` FMU that an SSP export hands to a
 third-party master (this module, per sample, standard library only) and the

@@ -1,4 +1,4 @@
-# The full car with a VGA at each corner (issue 10; docs/full-vehicle.md): the 7-DOF
+# The full car with a VGA at each corner (docs/full-vehicle.md): the 7-DOF
 # FullCar, four VgaActuator instances vga_FL .. vga_RR on the corners' wishbones (alpha
 # from each corner's travel) and the FullCarController (modal skyhook, levelling, attitude
 # control with the load-transfer feed-forward). Open inputs, all defaulting to 0 here (a

@@ -1,4 +1,4 @@
-# Three cars side by side for the comparisons of issue 10 (docs/full-vehicle.md): the same
+# Three cars side by side for the comparisons of docs/full-vehicle.md: the same
 # FullCar (a) `passive`: actuator forces held at the static load m_l g (springs, dampers and
 # anti-roll bars only); (b) `car` with four VGAs (`vga_FL` .. `vga_RR`, VgaActuator) under
 # the full-car controller `ctl`, as wiring full_car; (c) `em_car` with four direct-drive

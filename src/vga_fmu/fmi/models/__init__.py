@@ -15,13 +15,13 @@ FMU_MODULES = {
     "VgaCurrentController": "vga_current_controller_fmu",
     "VgaAngleController": "vga_angle_controller_fmu",
     "VgaForceController": "vga_force_controller_fmu",
-    # vehicle integration (issue 5): the whole actuator as one FMU
+    # vehicle integration: the whole actuator as one FMU
     "VgaActuator": "vga_actuator_fmu",
     "QuarterCar": "quarter_car_fmu",
     "Skyhook": "skyhook_fmu",
     # road input for masters without the road signals (SSP export): vga_fmu.vehicle.roadgen
     "RoadProfile": "road_profile_fmu",
-    # full vehicle (issue 10): vga_fmu.vehicle.full_car, .suspension, .em_actuator
+    # full vehicle: vga_fmu.vehicle.full_car, .suspension, .em_actuator
     "FullCar": "full_car_fmu",
     "FullCarController": "full_car_controller_fmu",
     "EmActuator": "em_actuator_fmu",
