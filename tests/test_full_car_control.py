@@ -69,6 +69,38 @@ def test_ideal_actuators_leave_only_the_tyres_roll():
     assert max(abs(y[f"travel_{c}"]) for c in CORNERS) < 1e-4
 
 
+@pytest.mark.parametrize("ride_model", [False, True])
+def test_advance_after_F_ref_is_the_advance_alone(ride_model):
+    """advance reuses the references F_ref gave at the same inputs and state: the states and the references
+    stay bit-identical to a controller that only advances, also when the inputs or the state change between
+    F_ref and advance."""
+    read, alone = FullCarControl(P, ride_model=ride_model), FullCarControl(P, ride_model=ride_model)
+
+    def inputs(t, scale=1.0):
+        u = (0.1 * scale * math.sin(7 * t), 0.05 * math.cos(5 * t), 0.03 * math.sin(11 * t),
+             tuple(0.02 * scale * math.sin(3 * t + i) for i in range(4)), 2.0 * math.sin(t), 3.0 * math.cos(t))
+        extra = dict(travel_rates=tuple(0.3 * math.cos(3 * t + i) for i in range(4)),
+                     body=(0.01 * math.sin(t), 0.002 * scale, -0.003), road=tuple(0.01 * math.sin(2 * t + i)
+                                                                                  for i in range(4)))
+        return u, extra
+
+    for k in range(300):
+        t = k * 1e-3
+        u, extra = inputs(t, 40.0 if k % 50 == 7 else 1.0)  # now and then the references saturate
+        assert read.F_ref(*u, **extra) == alone.F_ref(*u, **extra)
+        if k % 3 == 1:  # the host read the outputs at other inputs
+            read.F_ref(*inputs(t, 40.0)[0], **extra)
+        if k % 7 == 3:  # the state was set after the read
+            state = [v * 1.01 + 1e-3 for v in alone.get_state()]
+            read.set_state(state)
+            alone.set_state(state)
+        if k % 11 == 5:  # or changed directly
+            read.F_Iz = alone.F_Iz = alone.F_Iz + 3.0
+        read.advance(*u, 1e-3, **extra)
+        alone.advance(*u, 1e-3, **extra)
+        assert read.get_state() == alone.get_state()
+
+
 def test_fmu_equals_the_library(fmu_paths):
     ctl = FullCarControl()
     names = ("v_z", "pitch_rate", "roll_rate") + tuple(f"travel_{c}" for c in CORNERS) + ("a_x", "a_y")

@@ -149,6 +149,7 @@ class FullCarControl:
         self.u_prev = [0.0] * 4
         self.x_w = [0.0] * 6
         self.K = None
+        self._memo = None  # (inputs and state, unbounded references) of the last F_ref
         if self.ride_model:
             design = {n: check(n, v) for n, v in zip(RIDE_PARAMETERS, (f_act_ride, rho_ride, w_s_ride, w_t_ride,
                                                                           speed_ride))}
@@ -179,6 +180,7 @@ class FullCarControl:
             raise ValueError(f"FullCarControl state has 22 values, got {len(s)}")
         self.h_f, self.F_Iz, self.M_Iy, self.M_Ix = s[:4]
         self.F_m, self.F_m_prev, self.u_prev, self.x_w = s[4:8], s[8:12], s[12:16], s[16:22]
+        self._memo = None
 
     def corner_forces(self, travels, travel_rates) -> list[float]:
         """F_i of (C8) [N]: the suspension forces on the body, with the actuator model's F_m."""
@@ -252,15 +254,27 @@ class FullCarControl:
               body=(0.0,) * 3, road=(0.0,) * 4) -> list[float]:
         """The four references (C6), or (C7) in the model mode [N], FL, FR, RL, RR (travel_rates, body =
         (z, theta, phi) and road = z_r,i: the model mode only)."""
+        key = (v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road) + self._state_key()
+        F = self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road)
+        self._memo = (key, F)
         lo, hi = self.F_min, self.F_max
-        return [lo if F < lo else hi if F > hi else F
-                for F in self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road)]
+        return [lo if f < lo else hi if f > hi else f for f in F]
+
+    def _state_key(self) -> tuple:
+        """What of the state the unbounded law depends on (the memo of :meth:`F_ref` for :meth:`advance`)."""
+        return (self.h_f, self.F_Iz, self.M_Iy, self.M_Ix, self.F_m, self.F_m_prev, self.u_prev, self.x_w)
 
     def advance(self, v_z, pitch_rate, roll_rate, travels, a_x, a_y, h: float, travel_rates=(0.0,) * 4,
                 body=(0.0,) * 3, road=(0.0,) * 4) -> None:
         """Advance the filter and the integrals over h [s] with the inputs held (exact for held inputs);
         in the model mode also F_m and x_w of (C7)."""
-        F = self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road)
+        key = (v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road) + self._state_key()
+        memo = self._memo
+        if memo is not None and memo[0] == key:  # F_ref at these inputs and this state (the host's last read)
+            F = memo[1]
+        else:
+            F = self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road)
+        self._memo = None  # the state changes
         if self.K is not None:
             a, b, Pw, Gw = self._step_map(h)
             lo, hi = self.F_min, self.F_max
