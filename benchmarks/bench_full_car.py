@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Real-time factor of the VGA car alone through the master (issue 10, item 9).
 
-    python benchmarks/bench_full_car.py [--stop 5] [--repeat 3] [--cpu N] [--json FILE]
+    python benchmarks/bench_full_car.py [--stop 5] [--repeat 3] [--cpu N] [--json FILE] [--split]
 
 The built-in wiring ``full_car``: FullCar, four VgaActuator instances and the
 FullCarController, every component at the 1 ms communication step
@@ -19,6 +19,8 @@ loop (``time.thread_time``: what an otherwise idle core gives) and the cost of
 a 1 ms step of the car against that of the trivial pythonfmu FMU of
 benchmarks/bench_actuator.py (2 inputs, 7 outputs, y = 2 u), stepped in the
 same process in rounds interleaved with the car's: ratios, not absolute times.
+With --split, also where a step of the direct backend goes: the CPU time of
+each component's do_step, get_real and set_real (all its instances).
 """
 
 from __future__ import annotations
@@ -88,6 +90,42 @@ def _time(stop, backend, repeat, fmu_dir, trivial=None):
     return out
 
 
+def split(stop: float, fmu_dir: str) -> dict:
+    """CPU microseconds per 1 ms step of each slave class's FMI calls (do_step, get_real, set_real, all
+    instances) in the ``direct`` backend, and of the whole stepping loop: where the car's step goes.
+    The timers wrap each call (about a microsecond of their own per call, counted in)."""
+    from vga_fmu.fmi.models.full_car_controller_fmu import FullCarController
+    from vga_fmu.fmi.models.full_car_fmu import FullCar
+    from vga_fmu.fmi.models.vga_actuator_fmu import VgaActuator
+
+    spent: dict = {}
+    saved = []
+    for cls in (FullCar, FullCarController, VgaActuator):
+        for name in ("do_step", "get_real", "set_real"):
+            f = cls.__dict__.get(name, getattr(cls, name))
+            saved.append((cls, name, cls.__dict__.get(name)))
+            key = (cls.__name__, name)
+            spent[key] = 0.0
+
+            def timed(self, *a, _f=f, _key=key):
+                t0 = time.thread_time()
+                try:
+                    return _f(self, *a)
+                finally:
+                    spent[_key] += time.thread_time() - t0
+            setattr(cls, name, timed)
+    try:
+        run_scenario(scenario(stop), backend="direct", fmu_dir=fmu_dir, plots=False)
+    finally:
+        for cls, name, f in saved:
+            if f is None:
+                delattr(cls, name)
+            else:
+                setattr(cls, name, f)
+    n = round(stop / 1e-3)
+    return {"loop_us": 1e6 * _CPU[-1] / n, "calls_us": {f"{c}.{m}": 1e6 * v / n for (c, m), v in spent.items()}}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--stop", type=float, default=5.0, help="simulated time per run [s]")
@@ -95,6 +133,8 @@ def main(argv=None) -> int:
     ap.add_argument("--fmu-dir", default=str(ROOT / "fmus"))
     ap.add_argument("--cpu", type=int, default=None)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--split", action="store_true",
+                    help="also the CPU time per step of each component's FMI calls (direct backend, one run)")
     args = ap.parse_args(argv)
     if hasattr(os, "sched_setaffinity"):
         cpu = args.cpu if args.cpu is not None else min(os.sched_getaffinity(0))
@@ -124,6 +164,14 @@ def main(argv=None) -> int:
     rtf = out["fmu"]["rtf_best"]
     print(f"target: real-time factor of the fmu backend >= 5: {rtf:.2f} ({'met' if rtf >= 5 else 'NOT met'}; "
           f"on CPU time {out['fmu']['rtf_cpu']:.2f})")
+    if args.split:
+        out["split"] = sp = split(args.stop, args.fmu_dir)
+        per = {}
+        for name, us in sp["calls_us"].items():
+            per[name.split(".")[0]] = per.get(name.split(".")[0], 0.0) + us
+        print(f"  direct, CPU us per 1 ms step of each component's do_step + get_real + set_real (all instances), "
+              f"of {sp['loop_us']:.0f} us for the loop: "
+              + ", ".join(f"{c} {us:.0f}" for c, us in sorted(per.items(), key=lambda kv: -kv[1])))
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
     return 0
