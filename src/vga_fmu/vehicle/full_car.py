@@ -1,5 +1,5 @@
-"""A full vehicle with four VGA corners: the 7-degree-of-freedom ride model (issue 10;
-docs/full-vehicle.md).
+"""A full vehicle with four VGA corners: the 7-degree-of-freedom ride model
+(docs/full-vehicle.md).
 
 Degrees of freedom (all SI, small angles, deviations from the design position):
 body heave z (at the centre of gravity, up positive), pitch theta (about the

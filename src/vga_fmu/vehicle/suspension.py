@@ -1,5 +1,5 @@
 """Suspension control of the whole car: modal skyhook, levelling, attitude control and the
-load-transfer feed-forward, giving the four actuators' F_ref (issue 10; docs/full-vehicle.md,
+load-transfer feed-forward, giving the four actuators' F_ref (docs/full-vehicle.md,
 "Suspension control").
 
 Sensors: the body's heave velocity v_z and roll and pitch rates (inertial), the
