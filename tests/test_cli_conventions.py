@@ -174,3 +174,10 @@ def test_build_verbose_describes_each_fmu(tmp_path):
     line = [ln for ln in p.stdout.splitlines() if ln.startswith("  VgaKinematics.fmu: ")]
     assert len(line) == 1, p.stdout
     assert f"sha256 {digest}, FMI 2.0, per-step code: " in line[0] and line[0].endswith(", 0 validation problem(s)")
+
+
+@pytest.mark.unit
+def test_build_refuses_an_unknown_fmu_name_in_one_line(capsys):
+    assert main(["build", "VgaSkyhook", "-o", "/nonexistent/never-written"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("vga-fmu build: unknown FMU name(s) VgaSkyhook; known: VgaKinematics, ") and "Traceback" not in err

@@ -15,11 +15,11 @@ tests/test_catalogue.py fails when one is stale.
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import sys
 from pathlib import Path
 
+from .files import write_text_atomic
 from .fmi import catalogue
 
 #: the docs folder of a source checkout
@@ -112,10 +112,7 @@ def main(argv=None) -> int:
     wanted = [(fmus, catalogue.render())] + [(p, g) for p, (_, g) in blocks.items()]
     if args.write:
         for path, new in wanted:
-            tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-            tmp.write_text(new, encoding="utf-8")
-            os.replace(tmp, path)  # whole or not at all
-            print(f"wrote {path}")
+            print(f"wrote {write_text_atomic(path, new)}")  # whole or not at all
         return 0
     stale = [p for p, new in wanted if (p.read_text(encoding="utf-8") if p.is_file() else None) != new]
     for path in stale:

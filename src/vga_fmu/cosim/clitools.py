@@ -198,19 +198,23 @@ def _definition_text(d: dict) -> str:
     return f"{d.get('kind', '?')} of {of}{window}{per}"
 
 
-def print_metrics(metrics: dict, definitions: dict, verbose: bool = False, indent: str = "  ") -> None:
-    """One line per metric (value and unit; ``verbose``: and what it measures); an energy split one line."""
+def print_metrics(metrics: dict, definitions: dict, verbose: bool = False, indent: str = "  ",
+                  stream=None) -> None:
+    """One line per metric (value and unit; ``verbose``: and what it measures); an energy split one line.
+    Written to ``stream`` (default: the current stdout)."""
     from ..report import unit_text
 
+    out = sys.stdout if stream is None else stream
     for name, value in metrics.items():
         d = definitions.get(name, {})
         unit = unit_text(d.get("unit", ""))
         if isinstance(value, dict):  # an energy split: one line per term
-            print(f"{indent}{name}: " + ", ".join(f"{k} {v:.6g}" for k, v in value.items()) + f" [{unit}]")
+            print(f"{indent}{name}: " + ", ".join(f"{k} {v:.6g}" for k, v in value.items()) + f" [{unit}]",
+                  file=out)
         else:
-            print(f"{indent}{name:32s} {value:12.6g} {unit}")
+            print(f"{indent}{name:32s} {value:12.6g} {unit}", file=out)
         if verbose and d:
-            print(f"{indent}    {_definition_text(d)}")
+            print(f"{indent}    {_definition_text(d)}", file=out)
 
 
 def add_run_options(p, set_help: str = "override, e.g. drive.friction=false, simulation.stop_time=0.4 "

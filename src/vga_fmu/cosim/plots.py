@@ -28,7 +28,6 @@ A y label whose unit is a multiple of the variable's (``roll [mrad]`` of a varia
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -268,8 +267,8 @@ def write_plots(scenario, data, out_dir: Path) -> list[Path]:
                     ax.set_yscale("symlog", linthresh=max(peak / 100.0, 1e-300))
                     _plain_ticks(ax)
                 elif panel.get("yscale") == "clipped":
-                    m = re.search(r"\[([^\]]+)\]\s*$", ylabel or "")
-                    clipped = _clip(ax, series, x, f" {m.group(1)}" if m else "")
+                    unit = S.split_label(ylabel)[1]
+                    clipped = _clip(ax, series, x, f" {unit}" if unit else "")
                 if (panel.get("show") or "").startswith("running"):
                     # from zero, so that the ratio of the curves reads true; the first tenth of the
                     # window (an average over few samples) does not set the scale

@@ -136,8 +136,6 @@ def _print(rep: ScenarioReport, stream, verbose: bool = False) -> None:
     from ..report import joules_text
 
     if verbose and rep.summary:
-        from contextlib import redirect_stdout
-
         from .clitools import print_metrics, rtf_text, verbose_lines
 
         s = rep.summary
@@ -146,8 +144,7 @@ def _print(rep: ScenarioReport, stream, verbose: bool = False) -> None:
         for line in verbose_lines(s):
             print(line, file=stream)
         print("  metrics:", file=stream)
-        with redirect_stdout(stream):
-            print_metrics(rep.metrics, s["metric_definitions"], verbose=True, indent="    ")
+        print_metrics(rep.metrics, s["metric_definitions"], verbose=True, indent="    ", stream=stream)
         print("  expectations:", file=stream)
 
     pad = "    " if verbose and rep.summary else "  "

@@ -397,3 +397,20 @@ def describe(path, problems: int | None = None) -> str:
     line = (f"  {path.name}: {len(data) / 1e6:.2f} MB, sha256 {hashlib.sha256(data).hexdigest()[:12]}, "
             f"FMI {m.group(1) if m else '?'}, per-step code: {fmu_status(path)}")
     return line + ("" if problems is None else f", {problems} validation problem(s)")
+
+
+def validate_built(paths, verbose: bool = False, what: str = "FMU(s)") -> int:
+    """Validate each built FMU with fmpy (its problems on stderr; ``verbose``: its :func:`describe` line)
+    and print the count; 1 if any has a problem, else 0."""
+    from fmpy.validation import validate_fmu
+
+    bad = 0
+    for p in paths:
+        problems = validate_fmu(str(p))
+        for pr in problems:
+            print(f"{Path(p).name}: {pr}", file=sys.stderr)
+        bad += len(problems)
+        if verbose:
+            print(describe(p, len(problems)))
+    print(f"validated {len(paths)} {what}: {bad} problem(s)")
+    return 1 if bad else 0

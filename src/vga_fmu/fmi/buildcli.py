@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-from .build import DEFAULT_OUT, build_all, describe
+from .build import DEFAULT_OUT, build_all, describe, validate_built
 
 
 def main(argv=None) -> int:
@@ -23,6 +23,13 @@ def main(argv=None) -> int:
     ap.add_argument("-v", "--verbose", action="store_true",
                     help="also each FMU's size, SHA-256, FMI version, per-step code and validation problems")
     args = ap.parse_args(argv)
+    from .models import FMU_MODULES
+
+    unknown = [n for n in args.names if n not in FMU_MODULES]
+    if unknown:  # refused before anything is built, in one line
+        print(f"vga-fmu build: unknown FMU name(s) {', '.join(unknown)}; known: {', '.join(FMU_MODULES)}",
+              file=sys.stderr)
+        return 2
     say = (lambda _msg: None) if args.quiet else print
     if args.fmi == "3":
         from .build3 import build_all as build_all3, default_out
@@ -33,18 +40,7 @@ def main(argv=None) -> int:
         paths = build_all(args.out if args.out is not None else DEFAULT_OUT, args.names or None, args.force,
                           progress=say)
     if not args.no_validate:
-        from fmpy.validation import validate_fmu
-
-        bad = 0
-        for p in paths:
-            problems = validate_fmu(str(p))
-            for pr in problems:
-                print(f"{p.name}: {pr}", file=sys.stderr)
-            bad += len(problems)
-            if args.verbose:
-                print(describe(p, len(problems)))
-        print(f"validated {len(paths)} FMU(s): {bad} problem(s)")
-        return 1 if bad else 0
+        return validate_built(paths, args.verbose)
     if args.verbose:
         for p in paths:
             print(describe(p))

@@ -20,10 +20,10 @@ import argparse
 import ast
 import importlib.util
 import inspect
-import os
 import sys
 from pathlib import Path
 
+from ..files import write_text_atomic
 from .models import FMU_MODULES
 
 #: the catalogue in a source checkout (src/vga_fmu/fmi/catalogue.py -> docs/fmus.md)
@@ -282,10 +282,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     text = render()
     if args.write:
-        tmp = args.path.with_name(f".{args.path.name}.{os.getpid()}.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, args.path)  # whole or not at all
-        print(f"wrote {args.path}")
+        print(f"wrote {write_text_atomic(args.path, text)}")  # whole or not at all
         return 0
     if args.check:
         current = args.path.read_text(encoding="utf-8") if args.path.is_file() else None

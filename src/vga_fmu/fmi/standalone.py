@@ -383,17 +383,6 @@ def main(argv=None) -> int:
     except (StandaloneError, ValueError) as e:
         print(f"vga-fmu build --standalone: {e}", file=sys.stderr)
         return 2
-    from fmpy.validation import validate_fmu
+    from .build import validate_built
 
-    bad = 0
-    for p in paths:
-        problems = validate_fmu(str(p))
-        for pr in problems:
-            print(f"{p.name}: {pr}", file=sys.stderr)
-        bad += len(problems)
-        if args.verbose:
-            from .build import describe
-
-            print(describe(p, len(problems)))
-    print(f"validated {len(paths)} standalone FMU(s): {bad} problem(s)")
-    return 1 if bad else 0
+    return validate_built(paths, args.verbose, "standalone FMU(s)")

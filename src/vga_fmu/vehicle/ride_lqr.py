@@ -157,6 +157,33 @@ def wk_state_space():
     return A, B, C
 
 
+def ride_weights(p: FullCarParameters, n: int, at_w: int, Cw, w_s: float, w_t: float, scale: float):
+    """The state weight Q (n x n) of the cost (L2): the Wk-filtered seat acceleration (its filter state
+    from index ``at_w``, a_0 = 1 m/s2), each corner's travel (0.01 m) and dynamic tyre load (m_l g) with
+    the weights w_s and w_t; every term times ``scale`` (1 for the continuous cost, h for a step's)."""
+    F0 = p.m_l * p.g
+    Q = _zeros(n, n)
+
+    def add_outer(row, wgt):
+        w = wgt * scale
+        for i, a in enumerate(row):
+            if a:
+                for j, b in enumerate(row):
+                    if b:
+                        Q[i][j] += w * a * b
+
+    add_outer([0.0] * at_w + list(Cw), 1.0)
+    for i, (x, y) in enumerate(p.corners):
+        s = [0.0] * n
+        s[:3] = [1.0, -x, y]
+        s[3 + i] = -1.0
+        add_outer(s, w_s / 0.01 ** 2)
+        t = [0.0] * n
+        t[3 + i], t[14 + i] = -p.k_t, p.k_t
+        add_outer(t, w_t / F0 ** 2)
+    return Q
+
+
 def design_matrices(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_t: float,
                     speed: float = 80.0 / 3.6):
     """(A, B, Q, R) of (L1)-(L2): x' = A x + B u, u = (F_ref - F_nom) / F_0 (4)."""
@@ -183,24 +210,7 @@ def design_matrices(p: FullCarParameters, f_act: float, rho: float, w_s: float, 
         A[22 + r] = [v + Bw[r] * a for v, a in zip(A[22 + r], a_row)]
         for c in range(6):
             A[22 + r][22 + c] += Aw[r][c]
-    Q = _zeros(N, N)
-
-    def add_outer(row, wgt):
-        for i, a in enumerate(row):
-            if a:
-                for j, b in enumerate(row):
-                    if b:
-                        Q[i][j] += wgt * a * b
-
-    add_outer([0.0] * 22 + list(Cw), 1.0)  # a_0 = 1 m/s2
-    for i, (x, y) in enumerate(p.corners):
-        s = [0.0] * N
-        s[:3] = [1.0, -x, y]
-        s[3 + i] = -1.0
-        add_outer(s, w_s / 0.01 ** 2)
-        t = [0.0] * N
-        t[3 + i], t[14 + i] = -p.k_t, p.k_t
-        add_outer(t, w_t / F0 ** 2)
+    Q = ride_weights(p, N, 22, Cw, w_s, w_t, 1.0)
     R = _eye(4, rho)
     return A, B, Q, R
 
@@ -292,27 +302,8 @@ def wk_step(h: float):
 
 def delayed_cost(p: FullCarParameters, rho: float, w_s: float, w_t: float, h: float):
     """(Q_d, R_d) of (L2) on the state of (L5), the cost integrated over a step to first order."""
-    F0 = p.m_l * p.g
     _, _, Cw = wk_state_space()
-    Q = _zeros(N_X, N_X)
-
-    def add_outer(row, wgt):
-        for i, a in enumerate(row):
-            if a:
-                for j, b in enumerate(row):
-                    if b:
-                        Q[i][j] += wgt * h * a * b
-
-    add_outer([0.0] * 30 + list(Cw), 1.0)
-    for i, (x, y) in enumerate(p.corners):
-        s = [0.0] * N_X
-        s[:3] = [1.0, -x, y]
-        s[3 + i] = -1.0
-        add_outer(s, w_s / 0.01 ** 2)
-        t = [0.0] * N_X
-        t[3 + i], t[14 + i] = -p.k_t, p.k_t
-        add_outer(t, w_t / F0 ** 2)
-    return Q, _eye(4, rho * h)
+    return ride_weights(p, N_X, 30, Cw, w_s, w_t, h), _eye(4, rho * h)
 
 
 def dare_sda(Phi, Gam, Q, R, tol: float = 1e-11, max_iter: int = 60):
