@@ -93,15 +93,15 @@ def test_design_without_the_exchange_delay_limit_cycles():
     master's loop (D5) at 50 km/h, at a few hundred Hz (the co-simulation's limit cycle); the design on
     (L5) is stable at every map speed."""
     car = rd.CarModel(P)
-    w_s, w_t = rd.design_weights(200.0, 0.01, 50.0)
+    w_s, w_t, _ = rd.design_weights(200.0, 0.01, 50.0)
     Kc = rd.gains_continuous(P, 200.0, 0.01, w_s, w_t, 50.0 / 3.6)
     K_old = np.hstack([Kc[:, :19], np.zeros((4, 8)), Kc[:, 19:]])  # no gains on F_m,prev, u_prev
     ev = np.linalg.eigvals(rd.DelayedPredictor(car, K_old, 200.0, n_freq=2).A)
     k = np.argmax(np.abs(ev))
     assert abs(ev[k]) > 1.0 and abs(np.angle(ev[k])) / (2 * math.pi * 1e-3) > 150.0
     for v in rd.DESIGN_SPEEDS_KMH:
-        w_s, w_t = rd.design_weights(200.0, 0.01, v)
-        K, _ = ride_lqr.lqr(P, 200.0, 0.01, w_s, w_t, v / 3.6)
+        w_s, w_t, r_s = rd.design_weights(200.0, 0.01, v)
+        K, _ = ride_lqr.lqr(P, 200.0, 0.01, w_s, w_t, v / 3.6, r_s_rear=r_s)
         assert rd.DelayedPredictor(car, np.array(K), 200.0, n_freq=2).spectral_radius() < 1.0
 
 
@@ -195,10 +195,10 @@ def test_model_law_is_never_worse_than_passive_on_a_short_run(speed_kmh):
     """The model mode designed for the speed (the EM car's f_act and rho) on 5 s of class C with a 200 Hz
     force loop, exchanged as the master does: seat Wk at least 15 % better and within 5 % of the ratio
     the linear model (D5) predicts, no corner's travel or tyre-load RMS above the passive car's."""
-    w_s, w_t = rd.design_weights(200.0, 0.01, speed_kmh)
+    w_s, w_t, r_s = rd.design_weights(200.0, 0.01, speed_kmh)
     passive, active = _closed_loop_run(speed_kmh, ride_model=True, w_s_ride=w_s, w_t_ride=w_t,
-                                       speed_ride=speed_kmh / 3.6)
-    K, _ = ride_lqr.lqr(P, 200.0, 0.01, w_s, w_t, speed_kmh / 3.6)
+                                       r_s_rear_ride=r_s, speed_ride=speed_kmh / 3.6)
+    K, _ = ride_lqr.lqr(P, 200.0, 0.01, w_s, w_t, speed_kmh / 3.6, r_s_rear=r_s)
     predicted = rd.predict(P, K, 200.0, (speed_kmh,))[speed_kmh]["seat_wk"]
     assert active["wk"] < 0.85 * passive["wk"]
     assert active["wk"] / passive["wk"] == pytest.approx(predicted, rel=0.05)
@@ -219,12 +219,12 @@ def test_attitude_by_integral_alone_improves_the_ride_band():
 
 
 def test_default_weights_are_the_designs():
-    """The FullCarController's default w_s_ride, w_t_ride are design_weights for its default f_act_ride,
-    rho_ride and speed_ride (the EM car at 80 km/h): not typed in by hand."""
+    """The FullCarController's default w_s_ride, w_t_ride, r_s_rear_ride are design_weights for its
+    default f_act_ride, rho_ride and speed_ride (the EM car at 80 km/h): not typed in by hand."""
     from vga_fmu.parameters import default
 
     w = rd.design_weights(default("f_act_ride"), default("rho_ride"), 3.6 * default("speed_ride"))
-    assert (default("w_s_ride"), default("w_t_ride")) == pytest.approx(w, rel=1e-3)
+    assert (default("w_s_ride"), default("w_t_ride"), default("r_s_rear_ride")) == pytest.approx(w, rel=1e-3)
 
 
 def test_skyhook_gain_is_scheduled_on_the_speed():
@@ -250,3 +250,37 @@ def test_skyhook_gain_is_scheduled_on_the_speed():
     assert doc["components"]["ctl"]["parameters"]["c_sky"] == c[80.0]
     doc, ov = road_scenario({"road.class": "C", "road.speed_kmh": 50}, str(scen))
     assert _ride_overrides(doc, {"road.speed_kmh": 50}, ov)["ctl.c_sky"] == c[50.0]
+
+
+def test_rear_travel_share_weighs_only_the_rear_travels():
+    """r_s_rear scales the rear corners' travel terms of (L2) and nothing else; 1 is the equal weight."""
+    _, _, Cw = ride_lqr.wk_state_space()
+    n = ride_lqr.N_X
+    Q1 = np.array(ride_lqr.ride_weights(P, n, 30, Cw, 0.2, 2.0, 1e-3))
+    Qe = np.array(ride_lqr.ride_weights(P, n, 30, Cw, 0.2, 2.0, 1e-3, 1.0))
+    assert np.array_equal(Q1, Qe)
+    Q0 = np.array(ride_lqr.ride_weights(P, n, 30, Cw, 0.2, 2.0, 1e-3, 0.0))
+    Qf = np.array(ride_lqr.ride_weights(P, n, 30, Cw, 0.0, 2.0, 1e-3))
+    # no rear travel weight: Q1 minus Q0 is the rear corners' travel terms, w_s (s_i / 0.01)^2 h each
+    rear = np.zeros((n, n))
+    for i in (2, 3):
+        x, y = P.corners[i]
+        s = np.zeros(n)
+        s[:3] = [1.0, -x, y]
+        s[3 + i] = -1.0
+        rear += 0.2 / 0.01 ** 2 * 1e-3 * np.outer(s, s)
+    assert np.allclose(Q1 - Q0, rear, rtol=1e-12, atol=1e-12)
+    assert not np.allclose(Q0, Qf)  # the front travels still weigh
+    with pytest.raises(ValueError, match="r_s_rear"):
+        ride_lqr.lqr(P, 200.0, 0.01, 0.2, 2.0, r_s_rear=-1.0)
+
+
+def test_the_design_meets_the_em_cars_targets_at_class_c():
+    """The EM car's design (f_act 200 Hz, rho 0.01) within 0.95 of the passive car's travel and tyre
+    load: at least 20 % better seat Wk at 50 km/h (the rear travels weighed at 0.3 of the front's) and
+    30 % at 80 km/h, on the linear model of the master's loop."""
+    for v, bound in ((50.0, 0.80), (80.0, 0.70)):
+        d = rd.design(P, 200.0, 0.01, v, final=False)
+        r = d.predicted[v]
+        assert r["seat_wk"] <= bound and r["travel"] <= 0.95 and r["tyre"] <= 0.95, (v, r)
+    assert rd.design_weights(200.0, 0.01, 50.0)[2] == 0.3

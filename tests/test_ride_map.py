@@ -39,8 +39,8 @@ def test_em_car_on_the_map_as_designed(ride_map):
     linear model of the master's loop predicts for the design the controller computes."""
     p = FullCarParameters()
     for v in (50.0, 80.0):
-        w_s, w_t = rd.design_weights(200.0, 0.01, v)
-        K, _ = ride_lqr.lqr(p, 200.0, 0.01, w_s, w_t, v / 3.6)
+        w_s, w_t, r_s = rd.design_weights(200.0, 0.01, v)
+        K, _ = ride_lqr.lqr(p, 200.0, 0.01, w_s, w_t, v / 3.6, r_s_rear=r_s)
         predicted = rd.predict(p, K, 200.0, (v,))[v]["seat_wk"]
         m = ride_map[("C", v)]
         assert m["seat_wk_rms_em"] / m["seat_wk_rms_passive"] == pytest.approx(predicted, rel=0.03)

@@ -261,6 +261,10 @@ PARAMETERS: dict[str, ParameterInfo] = {
            "designed by vga_fmu.vehicle.ride_design.design, as w_s_ride", NONNEGATIVE),
         _p("speed_ride", 80.0 / 3.6, "m/s", "Design speed of the ride design (its road model's lower band edge)",
            "80 km/h, the shipped scenario's; docs/full-vehicle.md"),
+        _p("r_s_rear_ride", 1.0, "1", "Rear travels' share of the travel weight of the ride design: the rear "
+           "corners' travel costs w_s_ride r_s_rear_ride",
+           "designed by vga_fmu.vehicle.ride_design.design, as w_s_ride: the bounds bind at the front corners; "
+           "docs/ride-control.md", NONNEGATIVE),
         # direct-drive electromagnetic baseline: EmActuator, vga_fmu.vehicle.em_actuator
         # (M1)-(M6), a tubular permanent-magnet actuator with a passive spring carrying the static
         # load after Gysen et al., IEEE TVT 59(3), 2010; the values are documented estimates
@@ -430,6 +434,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "rho_ride": (1e-9, 1e6, "a force nearly free to a force so dear that the law is the passive car's"),
     "w_s_ride": (0.0, 1e6, "no travel weight to one that holds the body on the wheels"),
     "w_t_ride": (0.0, 1e6, "as w_s_ride, for the tyre load"),
+    "r_s_rear_ride": (0.0, 1e3, "no weight on the rear travels to a thousand times the front's"),
     "speed_ride": (0.1, 100.0, "walking pace to 360 km/h"),
     # electromagnetic actuator
     "K_em": (1e-3, 1e4, "force constants 5 decades or more around the estimated 100 N/A"),

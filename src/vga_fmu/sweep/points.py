@@ -164,8 +164,9 @@ def _ride_overrides(doc: dict, values: dict, overrides: dict) -> dict:
             continue
         f_act = float(get("f_act_ride") if get("f_act_ride") is not None else default("f_act_ride"))
         rho = float(get("rho_ride") if get("rho_ride") is not None else default("rho_ride"))
-        w_s, w_t = design_weights(f_act, rho, float(speed))
-        out.update({f"{name}.w_s_ride": w_s, f"{name}.w_t_ride": w_t, f"{name}.speed_ride": float(speed) / 3.6})
+        w_s, w_t, r_s = design_weights(f_act, rho, float(speed))
+        out.update({f"{name}.w_s_ride": w_s, f"{name}.w_t_ride": w_t, f"{name}.r_s_rear_ride": r_s,
+                    f"{name}.speed_ride": float(speed) / 3.6})
     return out
 
 

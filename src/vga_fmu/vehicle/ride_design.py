@@ -19,7 +19,7 @@ on a log grid of frequencies (the seat acceleration weighted by Wk, ISO 2631-1,
 
 Weights (:func:`design`, :func:`design_weights`): for an actuator bandwidth f_act, a force weight
 rho and a design speed, the smallest tyre-load weight w_t (for each ratio w_s / w_t of
-:data:`WEIGHT_RATIOS`) for which (D4) on (D5) keeps every corner's travel and dynamic tyre-load RMS
+:data:`WEIGHT_RATIOS` and each share r_s,rear of the rear travels of :data:`REAR_RATIOS`) for which (D4) on (D5) keeps every corner's travel and dynamic tyre-load RMS
 at most beta times the passive car's; of those the one with the least seat Wk RMS. The search uses
 the numpy twin of the controller's design (:func:`gains_delayed`, equal to it to rounding).
 """
@@ -260,7 +260,7 @@ _MODELS: dict = {}
 
 
 def gains_delayed(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_t: float,
-                  speed: float = 80.0 / 3.6, h: float = 1e-3) -> np.ndarray:
+                  speed: float = 80.0 / 3.6, h: float = 1e-3, r_s_rear: float = 1.0) -> np.ndarray:
     """The discrete LQR on the exchange's model (L5) (numpy DARE on the stdlib model of
     :func:`vga_fmu.vehicle.ride_lqr.delayed_model`), projected as (L4): 4 x 33 gains, the same as
     :func:`vga_fmu.vehicle.ride_lqr.lqr` (what the controller computes) to rounding; the weight
@@ -271,7 +271,7 @@ def gains_delayed(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_
             _MODELS.clear()
         _MODELS[key] = tuple(np.array(m) for m in ride_lqr.delayed_model(p, f_act, h, speed))
     Phi, Gam = _MODELS[key]
-    Q, R = (np.array(m) for m in ride_lqr.delayed_cost(p, rho, w_s, w_t, h))
+    Q, R = (np.array(m) for m in ride_lqr.delayed_cost(p, rho, w_s, w_t, h, r_s_rear))
     P = dare(Phi, Gam, Q, R)
     K = np.linalg.solve(R + Gam.T @ P @ Gam, Gam.T @ P @ Phi) * (p.m_l * p.g)
     return np.array(ride_lqr.project_gains(p, K.tolist())[0])
@@ -370,6 +370,7 @@ class Design:
     beta: float
     w_s: float
     w_t: float
+    r_s_rear: float
     K: np.ndarray
     projection_residual: float
     predicted: dict = field(default_factory=dict)
@@ -399,13 +400,17 @@ def predict(p: FullCarParameters, K, f_act: float, speeds_kmh=DESIGN_SPEEDS_KMH,
 
 #: the ratios w_s / w_t that :func:`design` tries
 WEIGHT_RATIOS = (0.03, 0.1, 0.3)
+#: the rear travels' shares r_s,rear of the travel weight that :func:`design` tries: the travel and
+#: tyre-load bounds bind at the front corners (wheel hop under the seat), the rear ones keep slack
+#: that an equal weight spends on travel no bound asks for (docs/ride-control.md, section 2)
+REAR_RATIOS = (1.0, 0.3, 0.1)
 
 
 def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float = 0.01, speed_kmh: float = 80.0,
            beta: float = 0.95, final: bool = True) -> Design:
-    """The weights w_s, w_t of (L2) for the car p, actuators of force bandwidth f_act [Hz], the force
-    weight rho and the design speed [km/h]: for each ratio w_s / w_t of :data:`WEIGHT_RATIOS`, the
-    smallest w_t (doubling from 0.1, then 10 bisections on log w_t) for which the linear model
+    """The weights w_s, w_t, r_s_rear of (L2) for the car p, actuators of force bandwidth f_act [Hz],
+    the force weight rho and the design speed [km/h]: for each ratio w_s / w_t of
+    :data:`WEIGHT_RATIOS` and each rear share r_s_rear of :data:`REAR_RATIOS`, the smallest w_t (doubling from 0.1, then 10 bisections on log w_t) for which the linear model
     predicts travel and dynamic tyre-load RMS of every corner at most beta times the passive
     car's at the design speed; of those, the one with the least seat Wk RMS. Deterministic.
     ``final``: the gains of the discrete design the controller computes
@@ -414,17 +419,17 @@ def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float 
     p = p if p is not None else FullCarParameters()
     V = speed_kmh / 3.6
 
-    def trial(w_s, w_t):
-        K = gains_delayed(p, f_act, rho, w_s, w_t, V)
+    def trial(w_s, w_t, r):
+        K = gains_delayed(p, f_act, rho, w_s, w_t, V, r_s_rear=r)
         pr = predict(p, K, f_act, (speed_kmh,))
         r = pr[speed_kmh]
         return pr["stable"] and r["travel"] <= beta and r["tyre"] <= beta, r["seat_wk"]
 
     best = None
-    for g in WEIGHT_RATIOS:
+    for r, g in ((r, g) for r in REAR_RATIOS for g in WEIGHT_RATIOS):
         lo, hi = None, 0.1
         while True:
-            ok, wk = trial(g * hi, hi)
+            ok, wk = trial(g * hi, hi, r)
             if ok:
                 break
             lo, hi = hi, 2.0 * hi
@@ -435,34 +440,34 @@ def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float 
         if lo is not None:
             for _ in range(10):
                 mid = math.sqrt(lo * hi)
-                ok_m, wk_m = trial(g * mid, mid)
+                ok_m, wk_m = trial(g * mid, mid, r)
                 if ok_m:
                     hi, wk = mid, wk_m
                 else:
                     lo = mid
         if best is None or wk < best[0]:
-            best = (wk, g * hi, hi)
+            best = (wk, g * hi, hi, r)
     if best is None:
         raise ValueError(f"no weights keep travel and tyre load within {beta} of the passive car's")
-    _, w_s, w_t = best
+    _, w_s, w_t, r = best
     if final:
-        K, resid = ride_lqr.lqr(p, f_act, rho, w_s, w_t, V)
+        K, resid = ride_lqr.lqr(p, f_act, rho, w_s, w_t, V, r_s_rear=r)
         K = np.array(K)
     else:
-        K, resid = gains_delayed(p, f_act, rho, w_s, w_t, V), float("nan")
-    return Design(f_act, rho, speed_kmh, beta, w_s, w_t, K, resid, predict(p, K, f_act))
+        K, resid = gains_delayed(p, f_act, rho, w_s, w_t, V, r_s_rear=r), float("nan")
+    return Design(f_act, rho, speed_kmh, beta, w_s, w_t, r, K, resid, predict(p, K, f_act))
 
 
 _WEIGHTS: dict = {}
 
 
-def design_weights(f_act: float, rho: float, speed_kmh: float, beta: float = 0.95) -> tuple[float, float]:
-    """(w_s, w_t) of :func:`design` for the default car, rounded to 4 significant digits (what the
-    scenarios and the sweeps' point function set); cached per process."""
+def design_weights(f_act: float, rho: float, speed_kmh: float, beta: float = 0.95) -> tuple[float, float, float]:
+    """(w_s, w_t, r_s_rear) of :func:`design` for the default car, w_s and w_t rounded to 4 significant
+    digits (what the scenarios and the sweeps' point function set); cached per process."""
     key = (float(f_act), float(rho), float(speed_kmh), float(beta))
     if key not in _WEIGHTS:
         d = design(f_act=f_act, rho=rho, speed_kmh=speed_kmh, beta=beta, final=False)
-        _WEIGHTS[key] = (float(f"{d.w_s:.4g}"), float(f"{d.w_t:.4g}"))
+        _WEIGHTS[key] = (float(f"{d.w_s:.4g}"), float(f"{d.w_t:.4g}"), float(d.r_s_rear))
     return _WEIGHTS[key]
 
 
@@ -608,8 +613,8 @@ def write_response_figure(out_dir, vga: tuple = (5.0, 10.0), speed_kmh: float = 
     V = speed_kmh / 3.6
     em = design_weights(default("f_act_ride"), default("rho_ride"), speed_kmh)
     vw = design_weights(vga[0], vga[1], speed_kmh)
-    K_em, _ = ride_lqr.lqr(p, default("f_act_ride"), default("rho_ride"), em[0], em[1], V)
-    K_vga, _ = ride_lqr.lqr(p, vga[0], vga[1], vw[0], vw[1], V)
+    K_em, _ = ride_lqr.lqr(p, default("f_act_ride"), default("rho_ride"), em[0], em[1], V, r_s_rear=em[2])
+    K_vga, _ = ride_lqr.lqr(p, vga[0], vga[1], vw[0], vw[1], V, r_s_rear=vw[2])
     f_em, f_vga = default("f_act_ride"), vga[0]
     laws = {"passive": (None, f_em),
             "skyhook, k_att 20 kN/m (former)": (skyhook_law(FullCarControl(p, k_att=20e3)), f_em),
@@ -708,7 +713,7 @@ def _main(argv=None) -> int:
     ap.add_argument("--speed-kmh", type=float, default=80.0)
     a = ap.parse_args(argv)
     d = design(f_act=a.f_act, rho=a.rho, speed_kmh=a.speed_kmh)
-    print(json.dumps({"w_s": d.w_s, "w_t": d.w_t, "projection_residual": d.projection_residual,
+    print(json.dumps({"w_s": d.w_s, "w_t": d.w_t, "r_s_rear": d.r_s_rear, "projection_residual": d.projection_residual,
                       "predicted": {str(k): v for k, v in d.predicted.items()}}, indent=1))
     return 0
 

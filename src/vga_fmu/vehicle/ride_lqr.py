@@ -15,8 +15,11 @@ and the seat acceleration a_seat (F11) through Wk of ISO 2631-1 without its 100 
 states in m and m/s; no feed-through), output a_wk. Cost, with the scales a_0 = 1 m/s2, s_0 =
 0.01 m, the static corner load F_0 = m_l g:
 
-    J = int a_wk^2 / a_0^2 + w_s sum s_i^2 / s_0^2 + w_t sum F_tyre,i^2 / F_0^2
+    J = int a_wk^2 / a_0^2 + w_s sum r_s,i s_i^2 / s_0^2 + w_t sum F_tyre,i^2 / F_0^2
             + rho sum (F_ref,i - F_nom)^2 / F_0^2 dt                                           (L2)
+
+(r_s,i = 1 at the front corners and r_s,rear at the rear ones: the rear travels' share of the
+travel weight)
 
 rho, the force weight, is the trade-off's main weight; w_s, w_t the travel and tyre-load weights
 (:func:`vga_fmu.vehicle.ride_design.design` chooses them so that the linear model keeps travel and
@@ -157,10 +160,12 @@ def wk_state_space():
     return A, B, C
 
 
-def ride_weights(p: FullCarParameters, n: int, at_w: int, Cw, w_s: float, w_t: float, scale: float):
+def ride_weights(p: FullCarParameters, n: int, at_w: int, Cw, w_s: float, w_t: float, scale: float,
+                 r_s_rear: float = 1.0):
     """The state weight Q (n x n) of the cost (L2): the Wk-filtered seat acceleration (its filter state
     from index ``at_w``, a_0 = 1 m/s2), each corner's travel (0.01 m) and dynamic tyre load (m_l g) with
-    the weights w_s and w_t; every term times ``scale`` (1 for the continuous cost, h for a step's)."""
+    the weights w_s (the rear corners' travel: w_s r_s_rear) and w_t; every term times ``scale`` (1
+    for the continuous cost, h for a step's)."""
     F0 = p.m_l * p.g
     Q = _zeros(n, n)
 
@@ -177,7 +182,7 @@ def ride_weights(p: FullCarParameters, n: int, at_w: int, Cw, w_s: float, w_t: f
         s = [0.0] * n
         s[:3] = [1.0, -x, y]
         s[3 + i] = -1.0
-        add_outer(s, w_s / 0.01 ** 2)
+        add_outer(s, (w_s if i < 2 else w_s * r_s_rear) / 0.01 ** 2)
         t = [0.0] * n
         t[3 + i], t[14 + i] = -p.k_t, p.k_t
         add_outer(t, w_t / F0 ** 2)
@@ -185,7 +190,7 @@ def ride_weights(p: FullCarParameters, n: int, at_w: int, Cw, w_s: float, w_t: f
 
 
 def design_matrices(p: FullCarParameters, f_act: float, rho: float, w_s: float, w_t: float,
-                    speed: float = 80.0 / 3.6):
+                    speed: float = 80.0 / 3.6, r_s_rear: float = 1.0):
     """(A, B, Q, R) of (L1)-(L2): x' = A x + B u, u = (F_ref - F_nom) / F_0 (4)."""
     Ac, Bc = state_matrices(p)  # 14 x 14, 14 x 14 (u = [dF x4, z_r x4, z_r' x4, a_x, a_y])
     N = 28
@@ -210,7 +215,7 @@ def design_matrices(p: FullCarParameters, f_act: float, rho: float, w_s: float, 
         A[22 + r] = [v + Bw[r] * a for v, a in zip(A[22 + r], a_row)]
         for c in range(6):
             A[22 + r][22 + c] += Aw[r][c]
-    Q = ride_weights(p, N, 22, Cw, w_s, w_t, 1.0)
+    Q = ride_weights(p, N, 22, Cw, w_s, w_t, 1.0, r_s_rear)
     R = _eye(4, rho)
     return A, B, Q, R
 
@@ -300,10 +305,10 @@ def wk_step(h: float):
     return _WK_STEPS[h]
 
 
-def delayed_cost(p: FullCarParameters, rho: float, w_s: float, w_t: float, h: float):
+def delayed_cost(p: FullCarParameters, rho: float, w_s: float, w_t: float, h: float, r_s_rear: float = 1.0):
     """(Q_d, R_d) of (L2) on the state of (L5), the cost integrated over a step to first order."""
     _, _, Cw = wk_state_space()
-    return ride_weights(p, N_X, 30, Cw, w_s, w_t, h), _eye(4, rho * h)
+    return ride_weights(p, N_X, 30, Cw, w_s, w_t, h, r_s_rear), _eye(4, rho * h)
 
 
 def dare_sda(Phi, Gam, Q, R, tol: float = 1e-11, max_iter: int = 60):
@@ -331,19 +336,20 @@ def dare_sda(Phi, Gam, Q, R, tol: float = 1e-11, max_iter: int = 60):
 
 
 def lqr(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float = 0.01, w_s: float = 0.3,
-        w_t: float = 0.3, speed: float = 80.0 / 3.6, dt_design: float = 1e-3):
-    """The gains of (L4) designed on (L5) at the communication step dt_design, rows FL, FR, RL, RR,
+        w_t: float = 0.3, speed: float = 80.0 / 3.6, dt_design: float = 1e-3, r_s_rear: float = 1.0):
+    """The gains of (L4) designed on (L5) at the communication step dt_design (the rear travels'
+    weight w_s r_s_rear), rows FL, FR, RL, RR,
     columns s (4), d (4), v_z, theta', phi', z_u' (4), F_m (4), F_m,prev (4), u_prev (4, N: the
     last step's F_ref - F_nom), x_w (6) [N per unit], and the projection's relative residual."""
     p = p if p is not None else FullCarParameters()
     for name, v in (("f_act", f_act), ("rho", rho), ("dt_design", dt_design)):
         if not (math.isfinite(v) and v > 0.0):
             raise ValueError(f"ride design: {name} = {v!r} must be positive and finite")
-    for name, v in (("w_s", w_s), ("w_t", w_t)):
+    for name, v in (("w_s", w_s), ("w_t", w_t), ("r_s_rear", r_s_rear)):
         if not (math.isfinite(v) and v >= 0.0):
             raise ValueError(f"ride design: {name} = {v!r} must be finite and >= 0")
     Phi, Gam = delayed_model(p, f_act, dt_design, speed)
-    Qd, Rd = delayed_cost(p, rho, w_s, w_t, dt_design)
+    Qd, Rd = delayed_cost(p, rho, w_s, w_t, dt_design, r_s_rear)
     P = dare_sda(Phi, Gam, Qd, Rd)
     GtP = _mul(_T(Gam), P)
     K = _solve(_add(Rd, _mul(GtP, Gam)), _mul(GtP, Phi))  # u = -K X, u in units of F_0

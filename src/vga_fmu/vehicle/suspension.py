@@ -50,8 +50,9 @@ the 1 ms steps).
 Model-based mode (``ride_model``; docs/full-vehicle.md, "Model-based ride control"): the
 skyhook, levelling and attitude stiffnesses (c_sky, k_level, k_att) give way to the LQR law of
 :mod:`vga_fmu.vehicle.ride_lqr`, designed at construction from the car's parameters and the
-design inputs f_act_ride (the actuator's force bandwidth), rho_ride, w_s_ride, w_t_ride and
-speed_ride; the integrals, the levelling filter and the feed-forward stay:
+design inputs f_act_ride (the actuator's force bandwidth), rho_ride, w_s_ride, w_t_ride,
+r_s_rear_ride (the rear travels' share of w_s_ride) and speed_ride; the integrals, the
+levelling filter and the feed-forward stay:
 
     F_ref,i = F_nom + dF_i / MR + dF_lqr,i, bounded to [F_min, F_max]                 (C7)
     dF_lqr = -(K_s s + K_d d + K_v (v_z, theta', phi') + K_w z_u' + K_F F_m + K_P F_m,prev
@@ -92,18 +93,18 @@ from .ride_lqr import lqr, wk_step
 from .skyhook import F_range
 
 #: the design inputs of the model mode (FullCarController parameters)
-RIDE_PARAMETERS = ("f_act_ride", "rho_ride", "w_s_ride", "w_t_ride", "speed_ride")
+RIDE_PARAMETERS = ("f_act_ride", "rho_ride", "w_s_ride", "w_t_ride", "speed_ride", "r_s_rear_ride")
 _DESIGNS: dict = {}  # (car, design inputs, step) -> gains: one design per process and parameter set
 
 
 def ride_gains(p: FullCarParameters, f_act_ride: float, rho_ride: float, w_s_ride: float, w_t_ride: float,
-               speed_ride: float, dt: float) -> list:
+               speed_ride: float, dt: float, r_s_rear_ride: float = 1.0) -> list:
     """The gains of (C7) for the car p and the design inputs, designed at the step dt (cached)."""
-    key = (p, f_act_ride, rho_ride, w_s_ride, w_t_ride, speed_ride, dt)
+    key = (p, f_act_ride, rho_ride, w_s_ride, w_t_ride, speed_ride, dt, r_s_rear_ride)
     if key not in _DESIGNS:
         if len(_DESIGNS) > 16:
             _DESIGNS.clear()
-        _DESIGNS[key] = lqr(p, f_act_ride, rho_ride, w_s_ride, w_t_ride, speed_ride, dt)[0]
+        _DESIGNS[key] = lqr(p, f_act_ride, rho_ride, w_s_ride, w_t_ride, speed_ride, dt, r_s_rear_ride)[0]
     return _DESIGNS[key]
 
 
@@ -124,7 +125,8 @@ class FullCarControl:
                  roll_split_f: float = default("roll_split_f"), ride_model: bool = False,
                  f_act_ride: float = default("f_act_ride"), rho_ride: float = default("rho_ride"),
                  w_s_ride: float = default("w_s_ride"), w_t_ride: float = default("w_t_ride"),
-                 speed_ride: float = default("speed_ride"), dt_ride: float = 1e-3):
+                 speed_ride: float = default("speed_ride"), r_s_rear_ride: float = default("r_s_rear_ride"),
+                 dt_ride: float = 1e-3):
         self.p = p if p is not None else FullCarParameters()
         self.g = g if g is not None else Geometry()
         for name, v in (("c_sky", c_sky), ("k_level", k_level), ("T_level", T_level), ("ki_level", ki_level),
@@ -152,7 +154,7 @@ class FullCarControl:
         self._memo = None  # (inputs and state, unbounded references) of the last F_ref
         if self.ride_model:
             design = {n: check(n, v) for n, v in zip(RIDE_PARAMETERS, (f_act_ride, rho_ride, w_s_ride, w_t_ride,
-                                                                          speed_ride))}
+                                                                          speed_ride, r_s_rear_ride))}
             self.dt_ride = check("dt_control", dt_ride)
             self.K = ride_gains(p, dt=self.dt_ride, **design)
             self._omega_act = 2.0 * math.pi * design["f_act_ride"]
