@@ -88,6 +88,8 @@ TIERS = {
     "test_report": "fmu",
     "test_ride_design": "fmu",
     "test_ride_map": "e2e",
+    "test_ride_frontier": "e2e",
+    "test_ride_limits": "e2e",
     "test_road": "fmu",
     "test_scenario_safety": "fmu",
     "test_skyhook": "fmu",

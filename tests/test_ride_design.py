@@ -284,3 +284,34 @@ def test_the_design_meets_the_em_cars_targets_at_class_c():
         r = d.predicted[v]
         assert r["seat_wk"] <= bound and r["travel"] <= 0.95 and r["tyre"] <= 0.95, (v, r)
     assert rd.design_weights(200.0, 0.01, 50.0)[2] == 0.3
+
+
+def _doc_section(title_start, next_start):
+    text = (Path(__file__).resolve().parents[1] / "docs" / "ride-control.md").read_text()
+    return text[text.index(title_start):text.index(next_start)]
+
+
+def design_table_rows():
+    """docs/ride-control.md, section 2: the predicted table's rows as (f_act, rho, speed, cells)."""
+    rows = []
+    for line in _doc_section("## 2. The model-based law", "## 3.").splitlines():
+        if line.startswith("| EM (") or line.startswith("| VGA ("):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            f_act, rho = (float(x) for x in cells[0].split("(")[1].rstrip(")").replace("Hz", "").split(","))
+            rows.append((f_act, rho, float(cells[1]), cells))
+    return rows
+
+
+@pytest.mark.e2e
+def test_the_docs_design_table_is_the_design():
+    """Every row of the predicted table (docs/ride-control.md, section 2) is what design() gives now."""
+    rows = design_table_rows()
+    assert len(rows) == 6
+    for f_act, rho, v, cells in rows:
+        d = rd.design(P, f_act, rho, v)
+        r = d.predicted[v]
+        w_s, w_t, r_s = (float(x) for x in cells[2].split(","))
+        assert (w_s, w_t, r_s) == pytest.approx((d.w_s, d.w_t, d.r_s_rear), rel=5e-4), cells
+        for cell, k in zip(cells[3:6], ("seat_wk", "travel", "tyre")):
+            assert float(cell) == pytest.approx(r[k], abs=5e-4), (cells, k)
+        assert float(cells[6]) == pytest.approx(r["force_rms_C"], abs=0.5), cells

@@ -46,6 +46,16 @@ def test_em_car_on_the_map_as_designed(ride_map):
         assert m["seat_wk_rms_em"] / m["seat_wk_rms_passive"] == pytest.approx(predicted, rel=0.03)
 
 
+def test_em_car_meets_its_targets_at_class_c(ride_map):
+    """The EM car's seat Wk at least 20 % below the passive car's at class C, 50 km/h and 30 % at 80 km/h,
+    with every corner's travel and tyre-load RMS below the passive car's (the map's front left and
+    rear right, the corners that bind)."""
+    for v, bound in ((50.0, 0.80), (80.0, 0.70)):
+        m = ride_map[("C", v)]
+        assert m["seat_wk_rms_em"] / m["seat_wk_rms_passive"] <= bound, v
+        assert all(m[f"{k}_em"] < m[f"{k}_passive"] for k in METRICS[1:]), v
+
+
 def test_the_docs_map_table_is_the_run(ride_map):
     """docs/ride-control.md, section 4: every number of the map's table is this run's (rounded as printed)."""
     text = (ROOT / "docs" / "ride-control.md").read_text()

@@ -76,6 +76,7 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     ("paper", "the paper's figures and the full-car study through the product (vga-fmu paper)", (
         "vga_fmu.analysis", "vga_fmu.analysis.figures", "vga_fmu.analysis.power", "vga_fmu.analysis.plots",
         "vga_fmu.analysis.paper", "vga_fmu.analysis.fullcar_runs", "vga_fmu.analysis.fullcar_tables",
+        "vga_fmu.analysis.ride_limits",
     )),
     ("cli", "the vga-fmu command", (
         "vga_fmu.cli", "vga_fmu.__main__",

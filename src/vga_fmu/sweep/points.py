@@ -130,12 +130,20 @@ def ride_point(values: dict, scenario: str | None) -> dict:
 def ride_metrics(values: dict, scenario: str, backend: str = "fmu") -> dict:
     """The metrics of :func:`ride_point`'s run on a backend ("fmu", or "direct": the same slave classes
     in this process, what the tests use)."""
+    return _numbers(ride_run(values, scenario, backend=backend).metrics)
+
+
+def ride_run(values: dict, scenario: str, backend: str = "fmu", record=()):
+    """:func:`ride_point`'s run itself (a :class:`vga_fmu.cosim.RunResult`, nothing written), with
+    ``record`` (``component.variable`` names) recorded besides the scenario's own."""
     from ..cosim import run_scenario
 
     doc, overrides = road_scenario(values, scenario)
     overrides.update(_ride_overrides(doc, values, overrides))
-    return _numbers(run_scenario(doc, overrides=overrides, base_dir=Path(scenario).resolve().parent,
-                                 backend=backend).metrics)
+    if record:
+        rec = doc.setdefault("record", {}).setdefault("variables", [])
+        rec.extend(n for n in record if n not in rec)
+    return run_scenario(doc, overrides=overrides, base_dir=Path(scenario).resolve().parent, backend=backend)
 
 
 def _ride_overrides(doc: dict, values: dict, overrides: dict) -> dict:
