@@ -35,7 +35,9 @@ import re
 import shutil
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 from .cython_build import compiled_files, install
 from .models import FMU_MODULES, slave_class
@@ -205,16 +207,148 @@ def bundle() -> list[Path]:
     return sorted(files)
 
 
-def is_stale(fmu: Path, name: str | None = None, compiled=None, staged=None) -> bool:
+LOADER_FMI3 = '''
+
+# --- FMI 3.0 (pythonfmu3; appended by vga_fmu.fmi.build3) -----------------------
+# pythonfmu3's binary takes the class of the first class statement in this file that names
+# Fmi3Slave among its bases (a text search), and imports this file once per process; every instance after the first points the private
+# package at its own extraction (what a re-execution of this file does above).
+import pythonfmu3 as _pythonfmu3
+
+Fmi3Slave = _pythonfmu3.Fmi3Slave
+_Bundled = {name}
+
+
+class {name}(_Bundled, Fmi3Slave):
+    __doc__ = _Bundled.__doc__
+
+    def __init__(self, **kwargs):
+        _bundled_class()  # sys.path[0] is this instance's resources folder here
+        super().__init__(**kwargs)
+        # FMI 3.0 requires one independent variable: time, registered last so that every other
+        # value reference is the FMI 2.0 build's; it reads the end of the last step taken
+        self.time = 0.0
+        self._names.append("time")
+        self.register_variable(_pythonfmu3.Float64(
+            "time", causality=_pythonfmu3.Fmi3Causality.independent,
+            variability=_pythonfmu3.Fmi3Variability.continuous, description="Simulation time"))
+
+    def do_step(self, current_time, step_size):
+        ok = super().do_step(current_time, step_size)
+        if ok:
+            self.time = current_time + step_size
+        return ok
+'''
+
+#: the bundled file that selects the FMI layer (:mod:`vga_fmu.fmi.target`), and its line in the sources
+TARGET_FILE = Path("fmi") / "target.py"
+SOURCE_TARGET_LINE = "FMI_VERSION = 2\n"
+
+
+@dataclass(frozen=True)
+class FmiTarget:
+    """What differs between the FMI 2.0 and the FMI 3.0 build of one FMU; everything else
+    (bundle, loader, staging, staleness, reproducible archive, atomic write) is :func:`build_one`'s.
+
+    Both builds bundle the same sources; the only file that differs is the staged
+    ``vga_fmu/fmi/target.py``, whose ``FMI_VERSION`` line is set to :attr:`version`
+    (:meth:`stage`), so the slave base is pythonfmu's ``Fmi2Slave`` or pythonfmu3's ``Fmi3Slave``.
+    """
+
+    version: int
+    #: the pythonfmu package whose ``FmuBuilder`` builds it, and the slave base file it bundles
+    builder: str
+    slave_file: str
+    #: the platform folder of the binary it gets (FMI 2.0 platform name, FMI 3.0 platform tuple)
+    platform: str
+    #: keywords of ``FmuBuilder.build_FMU``
+    options: tuple
+    #: the model-description completion ``(xml, slave class, content digest) -> xml``
+    rewrite_xml: Callable
+    #: below the FMI 2.0 output folder: where these builds go by default ("": that folder)
+    subdir: str = ""
+    #: appended to the loader script's module name and to the build id (one private package per build)
+    suffix: str = ""
+    #: appended to :data:`LOADER` (formatted with the FMU name)
+    loader_tail: str = ""
+    #: the FMU gets ``documentation/index.html`` (:mod:`vga_fmu.fmi.fmudoc`)
+    documentation: bool = False
+    #: what ``python build_fmus.py`` needs to build it
+    command: str = "python build_fmus.py"
+
+    @property
+    def label(self) -> str:
+        return f"FMI {self.version}.0"
+
+    @property
+    def target_line(self) -> str:
+        return f"FMI_VERSION = {self.version}\n"
+
+    def default_out(self, fmi2_out: str | Path = DEFAULT_OUT) -> Path:
+        """The output folder of these builds that belongs to the FMI 2.0 folder ``fmi2_out``."""
+        return Path(fmi2_out) / self.subdir if self.subdir else Path(fmi2_out)
+
+    def staged_bytes(self, rel: Path, data: bytes) -> bytes:
+        """What this build bundles for the package file ``rel`` (relative to the package) of content ``data``:
+        :data:`TARGET_FILE` with its ``FMI_VERSION`` line set to this version, every other file as it is."""
+        if Path(rel) == TARGET_FILE:
+            return data.replace(SOURCE_TARGET_LINE.encode(), self.target_line.encode(), 1)
+        return data
+
+    def stage(self, staged_pkg: Path) -> None:
+        """Set the ``FMI_VERSION`` line in the staged copy of ``vga_fmu/fmi/target.py`` (and nowhere else)."""
+        path = Path(staged_pkg) / TARGET_FILE
+        text = path.read_text()
+        if text.count(SOURCE_TARGET_LINE) != 1:
+            raise RuntimeError(f"{path}: expected exactly one line {SOURCE_TARGET_LINE.strip()!r} to set "
+                               f"the FMI version to {self.version}")
+        path.write_text(text.replace(SOURCE_TARGET_LINE, self.target_line))
+
+
+def _fmi_targets() -> dict[int, FmiTarget]:
+    from . import modeldesc
+
+    return {
+        2: FmiTarget(2, "pythonfmu", "fmi2slave.py", "linux64",
+                     (("canGetAndSetFMUstate", True), ("canSerializeFMUstate", True)),
+                     modeldesc.rewrite_xml, documentation=True),
+        3: FmiTarget(3, "pythonfmu3", "fmi3slave.py", "x86_64-linux",
+                     (("canGetAndSetFMUState", True), ("canSerializeFMUState", True),
+                      ("canHandleVariableCommunicationStepSize", True)),
+                     modeldesc.rewrite_xml3, subdir="fmi3", suffix="_fmi3", loader_tail=LOADER_FMI3,
+                     command="python build_fmus.py --fmi 3"),
+    }
+
+
+#: FMI version -> its :class:`FmiTarget`
+TARGETS: dict[int, FmiTarget] = _fmi_targets()
+
+
+def fmi_target(fmi: int = 2) -> FmiTarget:
+    """The :class:`FmiTarget` of FMI version ``fmi`` (2 or 3)."""
+    try:
+        return TARGETS[int(fmi)]
+    except (KeyError, TypeError, ValueError):
+        raise ValueError(f"FMI version {fmi!r}: the builds are FMI 2 or 3") from None
+
+
+def default_out(fmi: int = 2, fmi2_out: str | Path = DEFAULT_OUT) -> Path:
+    """The default output folder of the FMI ``fmi`` builds (``./fmus``, ``./fmus/fmi3``)."""
+    return fmi_target(fmi).default_out(fmi2_out)
+
+
+def is_stale(fmu: Path, name: str | None = None, compiled=None, staged=None, fmi: int = 2) -> bool:
     """True if ``fmu`` is missing, older than any file it bundles or than the build itself, or bundles
-    sources that differ from the package's (:func:`bundle_differs`: an edit that kept an old mtime;
-    ``staged``: the files a build changes in its staged copy, as for :func:`bundle_differs`)."""
+    sources that differ from the package's as the FMI ``fmi`` build stages them (:func:`bundle_differs`:
+    an edit that kept an old mtime; ``staged``: instead of the target's
+    :meth:`FmiTarget.staged_bytes`, as for :func:`bundle_differs`)."""
     if not fmu.exists():
         return True
-    inputs = bundle() + [Path(__file__), Path(__file__).with_name("modeldesc.py"),
-                         Path(__file__).with_name("fmudoc.py")] + list(compiled or ())
+    here = Path(__file__)
+    inputs = bundle() + [here, here.with_name("modeldesc.py"), here.with_name("fmudoc.py")] + list(compiled or ())
     inputs += sorted((PACKAGE_DIR / "contract" / "data").glob("*.json"))  # the contract it claims
-    return fmu.stat().st_mtime < max(p.stat().st_mtime for p in inputs) or bundle_differs(fmu, staged)
+    return (fmu.stat().st_mtime < max(p.stat().st_mtime for p in inputs)
+            or bundle_differs(fmu, staged or fmi_target(fmi).staged_bytes))
 
 
 def bundle_differs(fmu: Path, staged=None) -> bool:
@@ -259,26 +393,29 @@ def installed_builder(package: str = "pythonfmu"):
     return importlib.import_module(f"{package}.builder").FmuBuilder
 
 
-def _check_built(fmu: Path, name: str) -> None:
-    """Refuse an FMU without pythonfmu's binaries or its bundled ``pythonfmu`` package.
+def _check_built(fmu: Path, name: str, target: FmiTarget) -> None:
+    """Refuse an FMU without its builder's binary, its bundled builder package or the staged FMI target.
 
-    pythonfmu's builder copies both from the folder of the ``pythonfmu`` that
-    is imported; in a process where that is an FMU's bundled copy (a host that
-    had no pythonfmu of its own when it loaded an FMU) the folder is an
-    extraction folder, maybe deleted, and the FMU would come out without them.
+    pythonfmu's (and pythonfmu3's) builder copies the binary and the package from the folder of the
+    one that is imported; in a process where that is an FMU's bundled copy (a host that had no
+    pythonfmu of its own when it loaded an FMU) the folder is an extraction folder, maybe deleted,
+    and the FMU would come out without them.
     """
     import zipfile
 
+    member = f"resources/vga_fmu/{TARGET_FILE.as_posix()}"
     with zipfile.ZipFile(fmu) as z:
         names = set(z.namelist())
-    missing = [f for f in (f"binaries/linux64/{name}.so", "resources/pythonfmu/fmi2slave.py")
+        staged = z.read(member).decode() if member in names else ""
+    missing = [f for f in (f"binaries/{target.platform}/{name}.so", f"resources/{target.builder}/{target.slave_file}")
                if f not in names]
+    if target.target_line not in staged:
+        missing.append(f"the {target.label} target (vga_fmu/{TARGET_FILE.as_posix()})")
     if missing:
-        import pythonfmu
-
-        raise RuntimeError(f"{name}: the build lacks {', '.join(missing)}: pythonfmu is imported from "
-                           f"{Path(pythonfmu.__file__).parent}, not an installed pythonfmu; build in a "
-                           "process that imports the installed one (python build_fmus.py)")
+        pkg = sys.modules.get(target.builder)
+        where = f" ({target.builder} is imported from {Path(pkg.__file__).parent})" if pkg is not None else ""
+        raise RuntimeError(f"{name}: the {target.label} build lacks {', '.join(missing)}{where}; build in a "
+                           f"process that imports the installed {target.builder} ({target.command})")
 
 
 def _set_aside(build: str) -> dict:
@@ -294,17 +431,22 @@ def _set_aside(build: str) -> dict:
     return {k: sys.modules.pop(k) for k in names}
 
 
-def build_one(name: str, out_dir: Path, compiled=None) -> Path:
-    """Build contract FMU ``name`` into ``out_dir`` and return its path.
+def build_one(name: str, out_dir: Path, compiled=None, fmi: int = 2) -> Path:
+    """Build contract FMU ``name`` as FMI ``fmi`` (2 or 3) into ``out_dir`` and return its path.
 
     ``compiled``: the compiled per-step modules and their manifest to bundle
     (:func:`vga_fmu.fmi.cython_build.compiled_files`); none: pure Python.
     """
-    FmuBuilder = installed_builder()  # build-time dependency only
-
+    target = fmi_target(fmi)
+    try:
+        FmuBuilder = installed_builder(target.builder)  # build-time dependency only
+    except ImportError as e:
+        raise RuntimeError(f"the {target.label} build needs {target.builder} (pip install {target.builder}): "
+                           f"{e}") from e
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     module = FMU_MODULES[name]
+    script_name = module + target.suffix
     files = bundle()
     check_relative_imports(files)
     with tempfile.TemporaryDirectory(prefix="vgafmu_build_") as tmp:
@@ -316,69 +458,75 @@ def build_one(name: str, out_dir: Path, compiled=None) -> Path:
             shutil.copy2(f, dest)
         for f in compiled or ():
             shutil.copy2(f, staged / f.name)
-        script = tmp / f"{module}.py"  # the loader, beside the bundle as in resources/
-        sys.modules.pop(module, None)  # a loaded FMU's loader of that name: the builder imports by name
-        build = build_id(files + list(compiled or ()))
-        script.write_text(LOADER.format(name=name, module=module, script=module, build=build))
+        target.stage(staged)
+        # the bundles of the two versions differ in target.py only: the suffix gives each build
+        # its own private package
+        build = build_id(files + list(compiled or ())) + target.suffix
+        script = tmp / f"{script_name}.py"  # the loader, beside the bundle as in resources/
+        script.write_text(LOADER.format(name=name, module=module, script=script_name, build=build)
+                          + target.loader_tail.format(name=name))
+        sys.modules.pop(script_name, None)  # a loaded FMU's loader of that name: the builder imports by name
         aside = _set_aside(build)
         try:
-            built = FmuBuilder.build_FMU(
-                script, dest=tmp / "out", project_files=[staged],
-                canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-            )
-        finally:  # pythonfmu's builder leaves the script's folder on sys.path, and the script
+            built = FmuBuilder.build_FMU(script, dest=tmp / "out", project_files=[staged], **dict(target.options))
+        finally:  # the builder may leave the script's folder on sys.path, and the script's module
             while str(tmp) in sys.path:
                 sys.path.remove(str(tmp))
-            sys.modules.pop(module, None)
+            sys.modules.pop(script_name, None)
             _set_aside(build)  # the staged copy's modules (its folder is deleted next)
             sys.modules.update(aside)
-        _check_built(built, name)
-        rewrite(built, slave_class(name))
-        from .fmudoc import add_documentation  # documentation/index.html from the completed description
+        _check_built(built, name, target)
+        rewrite(built, slave_class(name), xml_rewriter=target.rewrite_xml)
+        if target.documentation:
+            from .fmudoc import add_documentation  # documentation/index.html from the completed description
 
-        add_documentation(built, slave_class(name))
-        target = out_dir / f"{name}.fmu"
+            add_documentation(built, slave_class(name))
+        out = out_dir / f"{name}.fmu"
         from ..files import atomic_output
 
         # atomic: concurrent builds never see half a file; a full disk is one message naming the FMU
-        with atomic_output(target) as tmp_target:
-            shutil.copyfile(built, tmp_target)
-    return target
+        with atomic_output(out) as tmp_out:
+            shutil.copyfile(built, tmp_out)
+    return out
 
 
-def build_all(out_dir: str | Path = DEFAULT_OUT, names=None, force: bool = False,
-              progress=print) -> list[Path]:
-    """Build the named FMUs (default: all five) that are missing or stale.
+def build_all(out_dir: str | Path | None = None, names=None, force: bool = False,
+              progress=print, fmi: int = 2) -> list[Path]:
+    """Build the named FMUs (default: all) as FMI ``fmi`` (2 or 3) where missing or stale.
 
     Parameters
     ----------
-    out_dir : path
-        Output folder (created if missing).
+    out_dir : path, optional
+        Output folder (created if missing); default :func:`default_out` (``./fmus``, ``./fmus/fmi3``).
     names : iterable of str, optional
         Contract names (``VgaKinematics`` ...); default all.
     force : bool
         Rebuild even if up to date.
     progress : callable
         Called with one line per FMU.
+    fmi : int
+        FMI version, 2 (default) or 3.
     """
-    out_dir = Path(out_dir)
+    target = fmi_target(fmi)
+    out_dir = Path(out_dir) if out_dir is not None else target.default_out()
     names = list(names) if names is not None else list(FMU_MODULES)
     unknown = [n for n in names if n not in FMU_MODULES]
     if unknown:
         raise ValueError(f"unknown FMU name(s): {', '.join(unknown)}; known: {', '.join(FMU_MODULES)}")
-    paths = []
     compiled, note = compiled_files(progress)
     progress(note)
     if compiled and os.access(PACKAGE_DIR, os.W_OK):
         install(compiled, PACKAGE_DIR)  # the in-process library runs compiled too
+    tag = "" if target.version == 2 else f" ({target.label})"
+    paths = []
     for name in names:
-        target = out_dir / f"{name}.fmu"
-        if force or is_stale(target, name, compiled):
-            build_one(name, out_dir, compiled)
-            progress(f"built {target}")
+        path = out_dir / f"{name}.fmu"
+        if force or is_stale(path, name, compiled, fmi=target.version):
+            build_one(name, out_dir, compiled, fmi=target.version)
+            progress(f"built {path}{tag}")
         else:
-            progress(f"up to date {target}")
-        paths.append(target)
+            progress(f"up to date {path}{tag}")
+        paths.append(path)
     return paths
 
 

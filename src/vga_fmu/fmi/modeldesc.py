@@ -1,10 +1,22 @@
-"""Complete the model description that pythonfmu 0.7 writes.
+"""Complete the model descriptions that pythonfmu 0.7 (FMI 2.0) and pythonfmu3 (FMI 3.0) write.
 
 pythonfmu writes no units, no ``ModelStructure/InitialUnknowns``, no output
 dependencies and gives non-parameter Integer/Boolean variables an invalid
 ``continuous`` variability (../shared/notes/pythonfmu-fmpy.md). :func:`rewrite`
 fixes all of that inside the built ``.fmu`` from the slave class's declared
-interface, so that ``fmpy.validation.validate_fmu`` reports no problem.
+interface (:func:`rewrite_xml`), so that ``fmpy.validation.validate_fmu`` reports no problem.
+
+pythonfmu3 0.3.4 writes ``Float64``/``Boolean`` variables with their value
+references (the same, 0-based and in declaration order, as the FMI 2.0 build),
+causality, variability, description and start, and a ModelStructure with one
+``Output`` and ``InitialUnknown`` per output. It writes no units, no ``min``/``max``,
+no output ``dependencies`` (so a host must assume every output depends on every
+input: no Gauss-Seidel order), no DefaultExperiment, and it rounds start values
+to 16 significant digits (a double needs 17: a host that sets the start values
+back would change the model). :func:`rewrite_xml3` completes all of that from the
+same declared interface (:meth:`vga_fmu.fmi.slave.VgaSlave.interface`) in the
+FMI 3.0 element order (UnitDefinitions, TypeDefinitions, LogCategories,
+DefaultExperiment, ModelVariables, ModelStructure).
 
 It also makes the build reproducible and identifiable (docs/contract.md,
 "Reproducible builds"): the same sources give the same bytes. The ``guid`` is
@@ -47,6 +59,26 @@ def source_date_epoch() -> int | None:
         raise ValueError(f"SOURCE_DATE_EPOCH must be an integer number of seconds, not {value!r}") from None
 
 
+def complete_variable(sv, el, row: dict, slave_cls) -> None:
+    """Give the variable element ``el`` (FMI 2.0: the type child of ``sv``; FMI 3.0: ``sv`` itself) the
+    unit and range of its interface row ``row``; refuse a variable ``sv`` without a description."""
+    if not sv.get("description"):
+        raise ValueError(f"{slave_cls.__name__}.{row['name']} has no description")
+    if row["unit"] is not None:
+        el.set("unit", row["unit"])
+    if row["limits"] is not None:
+        el.set("min", format_real(row["limits"][0]))
+        el.set("max", format_real(row["limits"][1]))
+
+
+def unit_definitions(units) -> ET.Element:
+    """The ``UnitDefinitions`` element of the units ``units`` (None ignored), sorted by name."""
+    ud = ET.Element("UnitDefinitions")
+    for u in sorted({u for u in units if u is not None}):
+        ET.SubElement(ET.SubElement(ud, "Unit", name=u), "BaseUnit", base_unit_attributes(u))
+    return ud
+
+
 def rewrite_xml(xml_text: bytes, slave_cls, content_digest: bytes = b"") -> bytes:
     """Return the completed modelDescription.xml for ``slave_cls``.
 
@@ -66,20 +98,11 @@ def rewrite_xml(xml_text: bytes, slave_cls, content_digest: bytes = b"") -> byte
         name = sv.get("name")
         index[name] = k
         row = rows[name]
-        if not sv.get("description"):
-            raise ValueError(f"{slave_cls.__name__}.{name} has no description")
         typ = sv[0]
-        if row["unit"] is not None:
-            typ.set("unit", row["unit"])
-        if row["limits"] is not None:
-            typ.set("min", format_real(row["limits"][0]))
-            typ.set("max", format_real(row["limits"][1]))
+        complete_variable(sv, typ, row, slave_cls)
         if typ.tag in ("Integer", "Boolean", "String") and sv.get("causality") != "parameter":
             sv.set("variability", "discrete")
-    units = sorted({r["unit"] for r in rows.values() if r["unit"] is not None})
-    ud = ET.Element("UnitDefinitions")
-    for u in units:
-        ET.SubElement(ET.SubElement(ud, "Unit", name=u), "BaseUnit", base_unit_attributes(u))
+    ud = unit_definitions(r["unit"] for r in rows.values())
     # UnitDefinitions go right after CoSimulation (FMI 2.0 schema order)
     pos = list(root).index(root.find("CoSimulation")) + 1
     root.insert(pos, ud)
@@ -105,6 +128,74 @@ def rewrite_xml(xml_text: bytes, slave_cls, content_digest: bytes = b"") -> byte
             ET.SubElement(init_el, "Unknown", index=str(index[r["name"]]))
     ET.indent(root)
     root.set("guid", content_token(root, "guid", content_digest))
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+#: FMI 3.0 schema order of the model description's child elements
+_ORDER = ("CoSimulation", "UnitDefinitions", "TypeDefinitions", "LogCategories", "DefaultExperiment",
+          "ModelVariables", "ModelStructure", "Annotations")
+
+
+def rewrite_xml3(xml_text: bytes, slave_cls, content_digest: bytes = b"") -> bytes:
+    """Return the completed FMI 3.0 modelDescription.xml for ``slave_cls``.
+
+    ``content_digest``: a hash of every other file of the FMU; the ``instantiationToken`` is
+    derived from it and from this model description (reproducible builds, as the FMI 2.0 guid).
+    """
+    from ..contract import built_claim
+    from ..contract.interface import vendor_annotation
+
+    root = ET.fromstring(xml_text)
+    if root.get("fmiVersion") != "3.0":
+        raise ValueError(f"{slave_cls.__name__}: not an FMI 3.0 model description "
+                         f"(fmiVersion {root.get('fmiVersion')!r})")
+    stamp(root)
+    interface = slave_cls.interface()
+    rows = {r["name"]: r for r in interface}
+    variables = root.find("ModelVariables")
+    vr_of = {}
+    independent = [sv for sv in variables if sv.get("causality") == "independent"]
+    if [sv.get("name") for sv in independent] != ["time"]:
+        raise ValueError(f"{slave_cls.__name__}: expected the one independent variable time "
+                         f"(vga_fmu.fmi.build, FMI 3.0), found {[sv.get('name') for sv in independent]}")
+    independent[0].set("unit", "s")
+    for sv in variables:
+        name = sv.get("name")
+        if sv in independent:
+            continue
+        row = rows[name]
+        vr_of[name] = sv.get("valueReference")
+        complete_variable(sv, sv, row, slave_cls)
+        if row["start"] is not None and sv.tag == "Float64":
+            sv.set("start", format_real(row["start"]))  # the exact double, not 16 digits
+    if len(vr_of) != len(rows):
+        raise ValueError(f"{slave_cls.__name__}: the model description has {len(vr_of)} variables, "
+                         f"the interface {len(rows)}")
+    for tag in ("UnitDefinitions", "DefaultExperiment", "ModelStructure"):
+        old = root.find(tag)
+        if old is not None:
+            root.remove(old)
+    root.append(unit_definitions([r["unit"] for r in interface] + ["s"]))
+    default_step = getattr(slave_cls, "DEFAULT_STEP", None)
+    if default_step:
+        root.append(ET.Element("DefaultExperiment", startTime="0.0", stopTime="1.0",
+                               stepSize=format_real(default_step)))
+    ms = ET.Element("ModelStructure")
+    outputs = [r for r in interface if r["causality"] == "output"]
+    for r in outputs:
+        deps = " ".join(vr_of[d] for d in r["dependencies"])
+        # dependencies="" says: no direct feedthrough from any input
+        ET.SubElement(ms, "Output", valueReference=vr_of[r["name"]], dependencies=deps)
+    for r in outputs:
+        ET.SubElement(ms, "InitialUnknown", valueReference=vr_of[r["name"]])
+    root.append(ms)
+    old = root.find("Annotations")
+    if old is not None:
+        root.remove(old)
+    root.append(vendor_annotation(built_claim(slave_cls.__name__), fmi=3))  # the contract it claims
+    root[:] = sorted(root, key=lambda el: _ORDER.index(el.tag))  # stable: variables keep their order
+    ET.indent(root)
+    root.set("instantiationToken", "{" + content_token(root, "instantiationToken", content_digest) + "}")
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
@@ -143,7 +234,7 @@ def rewrite(fmu_path: str | os.PathLike, slave_cls, xml_rewriter=None) -> None:
     """Rewrite modelDescription.xml inside ``fmu_path`` in place (atomically), reproducibly.
 
     ``xml_rewriter(xml, slave_cls, content_digest)``: the completion to apply, default
-    :func:`rewrite_xml` (FMI 2.0); the FMI 3.0 build passes :func:`vga_fmu.fmi.modeldesc3.rewrite_xml`.
+    :func:`rewrite_xml` (FMI 2.0); the FMI 3.0 build passes :func:`rewrite_xml3`.
     """
     xml_rewriter = xml_rewriter or rewrite_xml
     fmu_path = Path(fmu_path)
