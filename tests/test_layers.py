@@ -113,3 +113,24 @@ def test_contributing_names_the_layers_in_order():
 
     text = (Path(__file__).resolve().parent.parent / "CONTRIBUTING.md").read_text()
     assert " -> ".join(name for name, _, _ in L.LAYERS) in text
+
+
+def test_the_components_are_peers_of_one_interface():
+    """The master's FMI 2.0, FMI 3.0 and direct components implement the component interface, and none
+    is a subclass of another concrete component (shared FMI call code is an abstract helper)."""
+    import inspect
+
+    from vga_fmu.cosim.backends import DirectComponent, FmiComponent, FmuComponent
+    from vga_fmu.cosim.component import Component
+    from vga_fmu.cosim.fmi3 import Fmu3Component
+
+    concrete = (FmuComponent, Fmu3Component, DirectComponent)
+    for cls in concrete:
+        assert issubclass(cls, Component) and not inspect.isabstract(cls), cls
+        assert not [c for c in concrete if c is not cls and issubclass(cls, c)], cls
+    assert inspect.isabstract(Component) and inspect.isabstract(FmiComponent)
+    calls = {"open", "bind", "prepare", "read_all", "read_pre", "gather", "exchange", "set_inputs", "gs_step",
+             "do_step", "set_parameter", "close"}
+    assert calls <= {n for n, _ in inspect.getmembers(Component, inspect.isfunction)}
+    with pytest.raises(TypeError):
+        Component("c", "m", None, {})

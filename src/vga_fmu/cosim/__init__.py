@@ -12,8 +12,10 @@ One module per concern, in the manner of fmpy and libcosim:
 * :mod:`.signals`: external input signals;
 * :mod:`.algorithm`: Gauss-Seidel / Jacobi stepping, multi-rate, delays;
 * :mod:`.observers`: recording; :mod:`.manipulators`: timed events;
-* :mod:`.backends`: ``fmu`` (fmpy) and ``direct`` (in-process) components;
-  :mod:`.fmi3`: FMI 3.0 FMUs; :mod:`.locate`: where a run's FMUs are and which class runs each;
+* :mod:`.component`: the component interface the algorithm calls, :class:`CosimError`;
+  its peers :mod:`.backends` (``fmu``: FMI 2.0 through fmpy; ``direct``: in-process) and
+  :mod:`.fmi3` (FMI 3.0); :mod:`.locate`: where a run's FMUs are (built when stale) and which
+  class runs each;
 * :mod:`.metrics`, :mod:`.plots`: the summary and the figures;
 * :mod:`.run`: :func:`run_scenario`, the one entry point;
 * :mod:`.cli`, :mod:`.suite`: ``vga-fmu run``, ``validate``, ``info``, ``test``, over :mod:`.clitools`.
@@ -21,7 +23,7 @@ One module per concern, in the manner of fmpy and libcosim:
 Imports numpy, PyYAML and fmpy: not bundled into the FMUs' use.
 """
 
-from .backends import CosimError
+from .component import CosimError
 from .run import RunResult, run_scenario
 from .scenario import Scenario, ScenarioError, load_scenario
 

@@ -1,21 +1,10 @@
 """The two ways a component is run: through FMI (``fmu``) or in-process (``direct``).
 
-Both expose the same small protocol to :mod:`vga_fmu.cosim.algorithm`:
-
-* ``open(stop_time)``: instantiate, set the start parameters, initialise;
-* ``bind(buf, in_src, out_names, n_pre)``: wire the component to the master's
-  value buffer ``buf`` (a list of floats): input j is read from ``buf[in_src[j]]``,
-  the outputs ``out_names`` are written to ``buf[out0 + i]``; the first ``n_pre``
-  outputs (no direct feedthrough) are read by ``read_pre()`` before the inputs
-  are set, the rest by ``exchange()``;
-* ``read_all()``, ``read_pre(t)``, ``gather()``, ``exchange(t)``, ``do_step(t, h)``, and
-  ``gs_step(t, h)`` = gather + exchange + do_step (the Gauss-Seidel hot path);
-  ``set_inputs(t)``: set the gathered inputs only (``osp-fixed-step``);
-* ``set_parameter(name, value)`` (events), ``close()`` (always called).
-
-Per step each component makes one set call (all its inputs) and one get call
-(all outputs it owes), plus one more get for the outputs without feedthrough
-when a component earlier in the order needs them (``read_pre``).
+Both implement the master's component interface, :class:`vga_fmu.cosim.component.Component`
+(its docstring: the buffer, the calls per step); the FMI 2.0 component here and the
+FMI 3.0 one (:class:`vga_fmu.cosim.fmi3.Fmu3Component`) share the FMI call code of
+:class:`FmiComponent`. This module also holds where FMUs are extracted to
+(:func:`extraction_root`, :func:`extracted`).
 
 ``fmu`` backend: fmpy's :class:`~fmpy.fmi2.FMU2Slave`, with the low-level
 ``fmi2SetReal`` / ``fmi2GetReal`` / ``fmi2DoStep`` called on ctypes arrays
@@ -36,53 +25,14 @@ from __future__ import annotations
 
 import os
 import shutil
+from abc import abstractmethod
 from collections import deque
 from contextlib import contextmanager
 from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
 
-from .interface import Interface
-
-
-class CosimError(RuntimeError):
-    """A run that stopped: names the component, the time and the FMU's own reason."""
-
-    def __init__(self, component: str, time: float | None, what: str, log=()):
-        self.component, self.time, self.what = component, time, what
-        self.log = list(log)
-        at = f" at t = {time:.9g} s" if time is not None else ""
-        reason = " | ".join(self.log) if self.log else "(the FMU logged no reason)"
-        super().__init__(f"component {component}{at}: {what.rstrip('.')}; FMU log: {reason}")
-
-
-class SetupError(CosimError):
-    """A run that could not start (no FMU loaded yet): the message names the folder and what to do."""
-
-    def __init__(self, what: str):
-        RuntimeError.__init__(self, what)
-        self.component, self.time, self.what, self.log = None, None, what, []
-
-
-class _Component:
-    """Shared bookkeeping of both backends."""
-
-    def __init__(self, name: str, model: str, iface: Interface, parameters: dict):
-        self.name, self.model, self.iface = name, model, iface
-        self.parameters = dict(parameters)
-        self.in_names: tuple = ()
-        self.out_names: tuple = ()
-
-    def bind(self, buf: list, in_names, in_src, out_names, out0: int, n_pre: int) -> None:
-        self.buf = buf
-        self.in_names, self.in_src = tuple(in_names), tuple(in_src)
-        self.gather_pairs = tuple(enumerate(self.in_src))
-        self.out_names, self.out0, self.n_pre = tuple(out_names), out0, n_pre
-        self.n_out = len(self.out_names)
-        self._bind()
-
-    def _bind(self):  # pragma: no cover - abstract
-        raise NotImplementedError
+from .component import Component, CosimError, SetupError
 
 
 # --- fmu backend -----------------------------------------------------------------
@@ -257,10 +207,15 @@ def clean_stale_extractions() -> list:
 _FATAL_KEPT: list = []
 
 
-class FmuComponent(_Component):
-    """One FMI 2.0 co-simulation instance through fmpy (see the module docstring)."""
+class FmiComponent(Component):
+    """What the FMI 2.0 and FMI 3.0 components share: the archive checks and extraction, the status
+    checks and messages, the release after what a call returned, and the hot paths over fmpy's raw
+    ctypes functions on arrays built once (no per-step allocation). A version gives :meth:`open`,
+    :meth:`set_values` and :meth:`raw_calls`, and the names of its three step calls."""
 
     backend = "fmu"
+    #: the FMI functions the step calls report (the raw calls of :meth:`raw_calls`)
+    SET, GET, STEP = "fmi2SetReal", "fmi2GetReal", "fmi2DoStep"
 
     def __init__(self, name, model, iface, parameters, path: str | Path):
         super().__init__(name, model, iface, parameters)
@@ -271,8 +226,17 @@ class FmuComponent(_Component):
         self._initialized = False
         self.worst = 0  # the worst status a call returned (0 ok ... 4 fatal): what close() may still call
 
+    @abstractmethod
+    def set_values(self, params: dict) -> None:
+        """Set the variables ``params`` (name -> value) through the FMU, each by its type."""
+
+    @abstractmethod
+    def raw_calls(self, raw):
+        """(set, get, doStep) of fmpy's raw function table ``raw``, called as ``(c, vrs, n, values)``
+        and ``(c, t, h, noSetPrior)``, returning the FMI status."""
+
     # -- life cycle
-    def _unpack(self):
+    def unpack(self):
         """Check the archive, read its model description (value references, types; the contract's
         variables present) and extract it safely into a loadable folder: the same for FMI 2.0 and
         3.0. Returns the model description."""
@@ -299,39 +263,7 @@ class FmuComponent(_Component):
             raise CosimError(self.name, None, f"extracting {self.path} failed: {e}") from None
         return md
 
-    def open(self, stop_time: float) -> None:
-        from fmpy.fmi2 import FMU2Slave
-
-        md = self._unpack()
-        cb = _callbacks()
-        _LOGS[self.name] = self.messages  # the FMU's messages, by instance name
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
-                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
-        self.fmu = fmu
-        try:
-            fmu.instantiate(callbacks=cb, loggingOn=True)
-        except Exception as e:
-            self.fmu = None
-            fmu.freeLibrary()
-            raise CosimError(self.name, None, f"instantiating {self.model} failed ({e})",
-                             list(self.messages)) from None
-        self._call(None, "setting the start parameters", self._set_parameters, self.parameters)
-        self._call(None, "setupExperiment", fmu.setupExperiment, None, 0.0, stop_time)
-        self._call(None, "enterInitializationMode", fmu.enterInitializationMode)
-        self._call(None, "exitInitializationMode", fmu.exitInitializationMode)
-        self._initialized = True
-
-    def _set_parameters(self, params: dict) -> None:
-        for name, value in params.items():
-            vr, typ = [self.vr[name]], self.types[name]
-            if typ == "Boolean":
-                self.fmu.setBoolean(vr, [bool(value)])
-            elif typ == "Integer":
-                self.fmu.setInteger(vr, [int(value)])
-            else:
-                self.fmu.setReal(vr, [float(value)])
-
-    def _call(self, t, what, fn, *args):
+    def call(self, t, what, fn, *args):
         try:
             return fn(*args)
         except FMICallException as e:
@@ -372,7 +304,7 @@ class FmuComponent(_Component):
                 self.unzipdir = None
 
     # -- stepping
-    def _bind(self):
+    def prepare(self):
         from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
         f = self.fmu
@@ -380,7 +312,7 @@ class FmuComponent(_Component):
         # fmpy's raw ctypes functions (argtypes and restype set by fmpy), not its Python wrappers
         # around them (a logging hook and a status check per call, about 2 us each on this
         # machine: a third of the FMI cost of a five-FMU step); the status is checked here
-        self._setReal, self._getReal, self._doStep = self._raw_calls(f._functions)
+        self._setReal, self._getReal, self._doStep = self.raw_calls(f._functions)
         ni = len(self.in_names)
         self.ivr = (fmi2ValueReference * ni)(*[self.vr[n] for n in self.in_names])
         self.ival = (fmi2Real * ni)()
@@ -402,40 +334,31 @@ class FmuComponent(_Component):
         self.g0, self.g1 = self.out0 + self.n_out - self.n_get, self.out0 + self.n_out
         self.inputs_view = self.ival
 
-    def _raw_calls(self, raw):
-        """(set, get, doStep) called as ``(c, vrs, n, values)`` and ``(c, t, h, noSetPrior)``."""
-        return raw["fmi2SetReal"], raw["fmi2GetReal"], raw["fmi2DoStep"]
-
     def _bad(self, t, name, status) -> CosimError:
         return self._fail(t, FMICallException(function=name, status=status))
 
     def read_all(self) -> None:
         r = self._getReal(self._c, self.ovr_all, self.n_out, self.oval_all)
         if r > 1:  # above fmi2Warning
-            raise self._bad(0.0, "fmi2GetReal", r)
+            raise self._bad(0.0, self.GET, r)
         self.buf[self.out0:self.out0 + self.n_out] = self.oval_all
 
     def read_pre(self, t) -> None:
         r = self._getReal(self._c, self.ovr_pre, self.n_pre, self.oval_pre)
         if r > 1:
-            raise self._bad(t, "fmi2GetReal", r)
+            raise self._bad(t, self.GET, r)
         self.buf[self.out0:self.out0 + self.n_pre] = self.oval_pre
-
-    def gather(self) -> None:
-        buf, iv = self.buf, self.ival
-        for j, s in self.gather_pairs:
-            iv[j] = buf[s]
 
     def exchange(self, t) -> None:
         """Set all inputs (already gathered) and get the outputs owed at t, in one call each."""
         if self.ni:
             r = self._setReal(self._c, self.ivr, self.ni, self.ival)
             if r > 1:
-                raise self._bad(t, "fmi2SetReal", r)
+                raise self._bad(t, self.SET, r)
         if self.n_get:
             r = self._getReal(self._c, self.gvr, self.n_get, self.gval)
             if r > 1:
-                raise self._bad(t, "fmi2GetReal", r)
+                raise self._bad(t, self.GET, r)
             self.buf[self.g0:self.g1] = self.gval
 
     def set_inputs(self, t) -> None:
@@ -443,7 +366,7 @@ class FmuComponent(_Component):
         if self.ni:
             r = self._setReal(self._c, self.ivr, self.ni, self.ival)
             if r > 1:
-                raise self._bad(t, "fmi2SetReal", r)
+                raise self._bad(t, self.SET, r)
 
     def gs_step(self, t, h) -> None:
         """Gauss-Seidel hot path: gather, set, get, doStep (one call each)."""
@@ -453,28 +376,74 @@ class FmuComponent(_Component):
         if self.ni:
             r = self._setReal(c, self.ivr, self.ni, iv)
             if r > 1:
-                raise self._bad(t, "fmi2SetReal", r)
+                raise self._bad(t, self.SET, r)
         if self.n_get:
             r = self._getReal(c, self.gvr, self.n_get, self.gval)
             if r > 1:
-                raise self._bad(t, "fmi2GetReal", r)
+                raise self._bad(t, self.GET, r)
             buf[self.g0:self.g1] = self.gval
         r = self._doStep(c, t, h, 1)
         if r > 1:
-            raise self._bad(t, "fmi2DoStep", r)
+            raise self._bad(t, self.STEP, r)
 
     def do_step(self, t, h) -> None:
         r = self._doStep(self._c, t, h, 1)
         if r > 1:
-            raise self._bad(t, "fmi2DoStep", r)
+            raise self._bad(t, self.STEP, r)
 
     def set_parameter(self, name, value, t) -> None:
-        self._call(t, f"setting parameter {name}", self._set_parameters, {name: value})
+        self.call(t, f"setting parameter {name}", self.set_values, {name: value})
+
+
+
+
+class FmuComponent(FmiComponent):
+    """One FMI 2.0 co-simulation instance through fmpy's :class:`~fmpy.fmi2.FMU2Slave`: the low-level
+    ``fmi2SetReal`` / ``fmi2GetReal`` / ``fmi2DoStep`` on ctypes arrays. Every instance is created
+    with the process's one logger callback and logging on, so the FMU's own messages are captured;
+    a call that returns discard, error or fatal stops the run with a :class:`CosimError` naming
+    component, time, call and those messages."""
+
+    def open(self, stop_time: float) -> None:
+        from fmpy.fmi2 import FMU2Slave
+
+        md = self.unpack()
+        cb = _callbacks()
+        _LOGS[self.name] = self.messages  # the FMU's messages, by instance name
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
+        self.fmu = fmu
+        try:
+            fmu.instantiate(callbacks=cb, loggingOn=True)
+        except Exception as e:
+            self.fmu = None
+            fmu.freeLibrary()
+            raise CosimError(self.name, None, f"instantiating {self.model} failed ({e})",
+                             list(self.messages)) from None
+        self.call(None, "setting the start parameters", self.set_values, self.parameters)
+        self.call(None, "setupExperiment", fmu.setupExperiment, None, 0.0, stop_time)
+        self.call(None, "enterInitializationMode", fmu.enterInitializationMode)
+        self.call(None, "exitInitializationMode", fmu.exitInitializationMode)
+        self._initialized = True
+
+    def set_values(self, params: dict) -> None:
+        for name, value in params.items():
+            vr, typ = [self.vr[name]], self.types[name]
+            if typ == "Boolean":
+                self.fmu.setBoolean(vr, [bool(value)])
+            elif typ == "Integer":
+                self.fmu.setInteger(vr, [int(value)])
+            else:
+                self.fmu.setReal(vr, [float(value)])
+
+    def raw_calls(self, raw):
+        """(set, get, doStep) called as ``(c, vrs, n, values)`` and ``(c, t, h, noSetPrior)``."""
+        return raw["fmi2SetReal"], raw["fmi2GetReal"], raw["fmi2DoStep"]
 
 
 # --- direct backend --------------------------------------------------------------
 
-class DirectComponent(_Component):
+class DirectComponent(Component):
     """A contract component's slave class run in this process (see the module docstring)."""
 
     backend = "direct"
@@ -518,7 +487,7 @@ class DirectComponent(_Component):
             finally:
                 self.slave = None
 
-    def _bind(self):
+    def prepare(self):
         sl = self.slave
         self._set_real, self._get_real, self._do_step = sl.set_real, sl.get_real, sl.do_step
         self.ni = len(self.in_names)
@@ -537,11 +506,6 @@ class DirectComponent(_Component):
 
     def read_pre(self, t) -> None:
         self.buf[self.out0:self.out0 + self.n_pre] = self._get_real(self.ovr_pre)
-
-    def gather(self) -> None:
-        buf, iv = self.buf, self.ival
-        for j, s in self.gather_pairs:
-            iv[j] = buf[s]
 
     def exchange(self, t) -> None:
         if self.ni:

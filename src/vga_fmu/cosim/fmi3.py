@@ -1,31 +1,29 @@
-"""FMI 3.0 components in the master: fmpy's ``FMU3Slave`` behind the ``fmu`` backend's protocol.
+"""FMI 3.0 components in the master: fmpy's ``FMU3Slave`` behind the component interface.
 
 A scenario runs a contract component's FMI 3.0 build with ``fmi: 3`` on the component
 (or ``--set '*.fmi=3'`` for all); an FMU file given by path runs as the version its
 model description says. FMI 2.0 and 3.0 components mix freely in one scenario
 (docs/scenarios.md, "FMI 3.0 components").
 
-:class:`Fmu3Component` is :class:`~vga_fmu.cosim.backends.FmuComponent` with the FMI 3.0
-life cycle (``fmi3InstantiateCoSimulation`` with a logger of its own per instance,
-parameters set before ``fmi3EnterInitializationMode``, which takes start and stop
+:class:`Fmu3Component` implements :class:`~vga_fmu.cosim.component.Component` as the peer
+of the FMI 2.0 :class:`~vga_fmu.cosim.backends.FmuComponent` (both share the FMI call code of
+:class:`~vga_fmu.cosim.backends.FmiComponent`) with the FMI 3.0 life cycle
+(``fmi3InstantiateCoSimulation`` with a logger of its own per instance, parameters set before ``fmi3EnterInitializationMode``, which takes start and stop
 time; no event mode, no early return) and the raw ``fmi3SetFloat64`` /
 ``fmi3GetFloat64`` / ``fmi3DoStep`` in the same hot paths: set all inputs, get the
 outputs owed, step, one call each. The status codes are the same as FMI 2.0's (ok,
 warning, discard, error, fatal), so a refused step stops the run with the same
-:class:`~vga_fmu.cosim.backends.CosimError` and the FMU's logged reason.
+:class:`~vga_fmu.cosim.component.CosimError` and the FMU's logged reason.
 """
 
 from __future__ import annotations
 
 import ctypes
 import zipfile
-from pathlib import Path
 from xml.etree.ElementTree import fromstring
 
-from .backends import CosimError, FmuComponent
-
-#: the FMI 2.0 function names the shared hot paths report, as called here
-_NAMES3 = {"fmi2SetReal": "fmi3SetFloat64", "fmi2GetReal": "fmi3GetFloat64", "fmi2DoStep": "fmi3DoStep"}
+from .backends import FmiComponent
+from .component import CosimError
 
 
 def fmi_version(path) -> int | None:
@@ -40,31 +38,16 @@ def fmi_version(path) -> int | None:
     return 3 if version.startswith("3.") else 2 if version.startswith("2.") else None
 
 
-def locate_fmi3(scenario, fmu_dir: Path, build: bool = True, progress=None) -> dict:
-    """Component name -> FMI 3.0 FMU file of the contract components with ``fmi: 3``; the files are
-    (re)built in ``fmu_dir/fmi3`` when missing or stale (:func:`vga_fmu.fmi.build3.build_all`)."""
-    comps = [c for c in scenario.components.values() if c.contract and getattr(c, "fmi", 2) == 3]
-    if not comps:
-        return {}
-    from ..fmi.build3 import build_all, default_out, is_stale
-
-    out_dir = default_out(fmu_dir)
-    if build:
-        stale = sorted({c.model for c in comps if is_stale(out_dir / f"{c.model}.fmu")})
-        if stale:
-            build_all(out_dir, stale, progress=progress or (lambda _m: None))
-    return {c.name: out_dir / f"{c.model}.fmu" for c in comps}
-
-
-class Fmu3Component(FmuComponent):
+class Fmu3Component(FmiComponent):
     """One FMI 3.0 co-simulation instance through fmpy (see the module docstring)."""
 
     fmi = 3
+    SET, GET, STEP = "fmi3SetFloat64", "fmi3GetFloat64", "fmi3DoStep"
 
     def open(self, stop_time: float) -> None:
         from fmpy.fmi3 import FMU3Slave
 
-        md = self._unpack()  # checked and extracted as an FMI 2.0 FMU is
+        md = self.unpack()  # checked and extracted as an FMI 2.0 FMU is
         fmu = FMU3Slave(guid=md.guid, unzipDirectory=self.unzipdir,
                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
         self.fmu = fmu
@@ -80,12 +63,12 @@ class Fmu3Component(FmuComponent):
             fmu.freeLibrary()
             raise CosimError(self.name, None, f"instantiating {self.model} (FMI 3.0) failed ({e})",
                              list(self.messages)) from None
-        self._call(None, "setting the start parameters", self._set_parameters, self.parameters)
-        self._call(None, "enterInitializationMode", fmu.enterInitializationMode, None, 0.0, stop_time)
-        self._call(None, "exitInitializationMode", fmu.exitInitializationMode)
+        self.call(None, "setting the start parameters", self.set_values, self.parameters)
+        self.call(None, "enterInitializationMode", fmu.enterInitializationMode, None, 0.0, stop_time)
+        self.call(None, "exitInitializationMode", fmu.exitInitializationMode)
         self._initialized = True
 
-    def _set_parameters(self, params: dict) -> None:
+    def set_values(self, params: dict) -> None:
         for name, value in params.items():
             vr, typ = [self.vr[name]], self.types[name]
             if typ == "Boolean":
@@ -95,8 +78,8 @@ class Fmu3Component(FmuComponent):
             else:
                 self.fmu.setFloat64(vr, [float(value)])
 
-    def _raw_calls(self, raw):
-        """fmpy's raw FMI 3.0 functions in the FMI 2.0 call shapes of the shared hot paths (a
+    def raw_calls(self, raw):
+        """fmpy's raw FMI 3.0 functions in the call shapes of the shared hot paths (a
         scalar Float64 per value reference, so the value count is the reference count)."""
         set3, get3, step3 = raw["fmi3SetFloat64"], raw["fmi3GetFloat64"], raw["fmi3DoStep"]
         flags = [ctypes.c_bool() for _ in range(3)]
@@ -114,6 +97,3 @@ class Fmu3Component(FmuComponent):
             return step3(c, t, h, no_prior, event, terminate, early, last_ref)
 
         return set_float64, get_float64, do_step
-
-    def _bad(self, t, name, status) -> CosimError:
-        return super()._bad(t, _NAMES3.get(name, name), status)

@@ -25,7 +25,8 @@ import numpy as np
 from ..files import dir_mode
 
 from .algorithm import STOP, Master, connection_delays
-from .backends import CosimError, clean_stale_extractions
+from .backends import clean_stale_extractions
+from .component import CosimError
 from .locate import locate_fmus, make_component
 from .manipulators import ParameterEvents, sample_inputs
 from .expect import as_records, evaluate
