@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 from test_fmu_isolation import BUILD_AFTER_LOADING, HOST_WITH_OWN_PACKAGE, SEQUENCE, _run
 
-from vga_fmu.fmi.build3 import build_all as build_all3
+from vga_fmu.fmi.build import build_all
 from vga_fmu.fmi.models import FMU_MODULES
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -34,7 +34,7 @@ SCENARIOS = ROOT / "scenarios"
 @pytest.fixture(scope="session")
 def fmu3_paths(fmu_paths) -> dict:
     """Contract name -> path of the FMI 3.0 build in fmus/fmi3/ (rebuilt if missing or stale)."""
-    paths = build_all3(Path(fmu_paths[NAMES[0]]).parent / "fmi3", progress=lambda _msg: None)
+    paths = build_all(Path(fmu_paths[NAMES[0]]).parent / "fmi3", progress=lambda _msg: None, fmi=3)
     return dict(zip(FMU_MODULES, paths))
 
 
@@ -151,7 +151,7 @@ def test_an_fmi3_build_after_loading_an_fmi3_fmu_uses_the_installed_pythonfmu3(f
     """As test_fmu_isolation's case for pythonfmu: a process that ran an FMI 3.0 FMU has its
     bundled pythonfmu3 in sys.modules; an FMI 3.0 build there takes the installed one."""
     code = (BUILD_AFTER_LOADING.replace("pythonfmu", "pythonfmu3")
-            .replace("vga_fmu.fmi.build import", "vga_fmu.fmi.build3 import")
+            .replace("Path(sys.argv[2]))", "Path(sys.argv[2]), fmi=3)")
             .replace("binaries/linux64/", "binaries/x86_64-linux/").replace("fmi2slave.py", "fmi3slave.py"))
     got = _run(code, tmp_path, fmu3_paths["VgaKinematics"], tmp_path / "out")
     assert "/resources/pythonfmu3/" in got["bundled"]  # the situation is real

@@ -42,26 +42,35 @@ def test_fmi3_scenario_second_run_builds_nothing(tmp_path):
     first = _run(args + ["--out", str(tmp_path / "r1")], tmp_path)
     built = _files(fmus / "fmi3")
     assert built and _built(first), first
-    from vga_fmu.fmi.build3 import is_stale
+    from vga_fmu.fmi.build import is_stale
 
-    assert not [n for n in built if is_stale(fmus / "fmi3" / n)]
+    assert not [n for n in built if is_stale(fmus / "fmi3" / n, fmi=3)]
     second = _run(args + ["--out", str(tmp_path / "r2")], tmp_path)
     assert _files(fmus / "fmi3") == built  # not rewritten: same mtimes, same bytes
     assert not _built(second), second
 
 
-def test_a_changed_source_still_makes_an_fmi3_build_stale(tmp_path, monkeypatch):
+def test_a_changed_source_still_makes_an_fmi3_build_stale(tmp_path):
     """The FMI 3.0 staleness compares the bundle with the sources as that build stages them: target.py with
-    FMI_VERSION = 3 matches, any other difference (a source edited with an old mtime) is stale."""
+    FMI_VERSION = 3 matches (and is what makes the FMI 2.0 staging differ), any other difference (a
+    bundled source that is not the package's, with a new mtime: an edit kept by ``cp -p``) is stale."""
     from vga_fmu.fmi import build, build3
 
-    path = build3.build_all(tmp_path, ["VgaKinematics"], progress=lambda _m: None)[0]
-    assert not build3.is_stale(path)
-    real = build3.staged_bytes
-    monkeypatch.setattr(build3, "staged_bytes", lambda rel, data: real(rel, data) + (
-        b"# edited\n" if Path(rel) == Path("kinematics.py") else b""))
-    assert build.bundle_differs(path, build3.staged_bytes)
-    assert build3.is_stale(path)
+    path = build.build_all(tmp_path, ["VgaKinematics"], progress=lambda _m: None, fmi=3)[0]
+    assert not build.is_stale(path, fmi=3) and not build3.is_stale(path)  # the former name too
+    assert build.bundle_differs(path, build.fmi_target(2).staged_bytes)  # FMI_VERSION = 3 in its target.py
+    assert build.is_stale(path, fmi=2)
+    edited = tmp_path / "edited" / path.name
+    edited.parent.mkdir()
+    with zipfile.ZipFile(path) as zin, zipfile.ZipFile(edited, "w") as zout:
+        for info in zin.infolist():
+            data = zin.read(info)
+            if info.filename == "resources/vga_fmu/kinematics.py":
+                data += b"# edited\n"
+            zout.writestr(info, data)
+    assert not build.bundle_differs(path, build.fmi_target(3).staged_bytes)
+    assert build.bundle_differs(edited, build.fmi_target(3).staged_bytes)
+    assert build.is_stale(edited, fmi=3)
 
 
 def test_export_ssp_with_fmi3_exports_every_component_as_fmi3(tmp_path):
