@@ -130,10 +130,9 @@ class InProcess:
 def per_step(t_stop=2.0, repeat=5):
     """{label: best us per step}, and whether both builds gave the same F_act on every run."""
     from vga_fmu.fmi.build import build_all
-    from vga_fmu.fmi.build3 import build_all as build_all3
 
     (p2,) = build_all(ROOT / "fmus", ["VgaActuator"], progress=lambda _m: None)
-    (p3,) = build_all3(ROOT / "fmus" / "fmi3", ["VgaActuator"], progress=lambda _m: None)
+    (p3,) = build_all(ROOT / "fmus" / "fmi3", ["VgaActuator"], progress=lambda _m: None, fmi=3)
     n = int(round(t_stop / 1e-3))
     subjects = {"FMI 2.0 (pythonfmu 0.7)": LowLevel(p2, ("F_ref", "alpha"), OUTPUTS),
                 "FMI 3.0 (pythonfmu3 0.3.4)": LowLevel3(p3, ("F_ref", "alpha"), OUTPUTS)}

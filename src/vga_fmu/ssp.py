@@ -246,7 +246,7 @@ def export_ssp(scenario, out, *, overrides: dict | None = None, fmu_dir=None, bu
     from .cosim.locate import locate_fmus
     from .cosim.interface import contract_interface
     from .cosim.scenario import Scenario, load_scenario
-    from .fmi.build import build_all, is_stale
+    from .fmi.build import build_all, default_out, is_stale
 
     if isinstance(scenario, Scenario):
         if overrides:
@@ -265,16 +265,9 @@ def export_ssp(scenario, out, *, overrides: dict | None = None, fmu_dir=None, bu
                 for name, (_params, feeds) in roads.items()}
     road_paths = {}
     for version in sorted(set(road_fmi.values())):
-        if version == 3:
-            from .fmi.build3 import build_all as build_all3, default_out, is_stale as is_stale3
-
-            road_path = default_out(fmu_dir) / f"{ROAD_FMU}.fmu"
-            if build and is_stale3(road_path):
-                build_all3(road_path.parent, [ROAD_FMU], progress=progress or (lambda _m: None))
-        else:
-            road_path = fmu_dir / f"{ROAD_FMU}.fmu"
-            if build and is_stale(road_path, ROAD_FMU):
-                build_all(fmu_dir, [ROAD_FMU], progress=progress or (lambda _m: None))
+        road_path = default_out(version, fmu_dir) / f"{ROAD_FMU}.fmu"
+        if build and is_stale(road_path, ROAD_FMU, fmi=version):
+            build_all(road_path.parent, [ROAD_FMU], progress=progress or (lambda _m: None), fmi=version)
         if not road_path.is_file():
             raise FileNotFoundError(f"no FMU file at {road_path}")
         road_paths[version] = road_path

@@ -6,7 +6,7 @@ FMI 3.0 one (:class:`vga_fmu.cosim.fmi3.Fmu3Component`) share the FMI call code 
 :class:`FmiComponent`. This module also holds where FMUs are extracted to
 (:func:`extraction_root`, :func:`extracted`).
 
-``fmu`` backend: fmpy's :class:`~fmpy.fmi2.FMU2Slave`, with the low-level
+``fmu`` backend: fmpy's :class:`~fmpy.fmi2.FMU2Slave` (FMI 3.0: ``FMU3Slave``), with the low-level
 ``fmi2SetReal`` / ``fmi2GetReal`` / ``fmi2DoStep`` called on ctypes arrays
 built once (no per-step allocation). Every instance is created with a logger
 callback and logging on, so the FMU's own messages are captured; a call that
@@ -393,8 +393,6 @@ class FmiComponent(Component):
 
     def set_parameter(self, name, value, t) -> None:
         self.call(t, f"setting parameter {name}", self.set_values, {name: value})
-
-
 
 
 class FmuComponent(FmiComponent):
