@@ -1,7 +1,12 @@
-"""Build the vga-fmu FMUs with pythonfmu and complete their model descriptions.
+"""Build the vga-fmu FMUs, FMI 2.0 (pythonfmu) or FMI 3.0 (pythonfmu3), and complete their model descriptions.
 
 :func:`build_all` is the one entry point (``python build_fmus.py`` and
-``vga-fmu build`` call it). Each FMU bundles, under ``resources/vga_fmu/``,
+``vga-fmu build`` call it; ``fmi=3`` for FMI 3.0). One builder makes both
+versions from the same slave classes and the same bundle: what differs (the
+builder package and its slave base, the binary's platform folder, the
+model-description completion, the default folder, the staged
+``fmi/target.py``, the loader's tail) is one :class:`FmiTarget` row per
+version in :data:`TARGETS`. Each FMU bundles, under ``resources/vga_fmu/``,
 the package modules that the FMU scripts import (found by following the
 imports, :func:`bundle_files`), so it needs nothing from the host but a Python
 interpreter, and it is rebuilt only when one of those files changes.
@@ -41,7 +46,7 @@ from typing import Callable
 
 from .cython_build import compiled_files, install
 from .models import FMU_MODULES, slave_class
-from .modeldesc import rewrite
+from .modeldesc import rewrite, rewrite_xml, rewrite_xml3
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # .../vga_fmu
 MODELS_DIR = Path(__file__).resolve().parent / "models"
@@ -207,6 +212,11 @@ def bundle() -> list[Path]:
     return sorted(files)
 
 
+#: appended to :data:`LOADER` in the FMI 3.0 build (script ``<module>_fmi3``: an FMI 2.0 and an FMI 3.0
+#: build of one FMU in one process must not share a module). pythonfmu3 differs from pythonfmu 0.7 in
+#: two ways it handles: its binary takes the class of the script's first class statement naming
+#: ``Fmi3Slave`` among its bases (a text search), and it imports the script once per process instead
+#: of re-executing it per instance, so each new instance points the private package at its own extraction.
 LOADER_FMI3 = '''
 
 # --- FMI 3.0 (pythonfmu3; appended by vga_fmu.fmi.build3) -----------------------
@@ -305,23 +315,17 @@ class FmiTarget:
         path.write_text(text.replace(SOURCE_TARGET_LINE, self.target_line))
 
 
-def _fmi_targets() -> dict[int, FmiTarget]:
-    from . import modeldesc
-
-    return {
-        2: FmiTarget(2, "pythonfmu", "fmi2slave.py", "linux64",
-                     (("canGetAndSetFMUstate", True), ("canSerializeFMUstate", True)),
-                     modeldesc.rewrite_xml, documentation=True),
-        3: FmiTarget(3, "pythonfmu3", "fmi3slave.py", "x86_64-linux",
-                     (("canGetAndSetFMUState", True), ("canSerializeFMUState", True),
-                      ("canHandleVariableCommunicationStepSize", True)),
-                     modeldesc.rewrite_xml3, subdir="fmi3", suffix="_fmi3", loader_tail=LOADER_FMI3,
-                     command="python build_fmus.py --fmi 3"),
-    }
-
-
 #: FMI version -> its :class:`FmiTarget`
-TARGETS: dict[int, FmiTarget] = _fmi_targets()
+TARGETS: dict[int, FmiTarget] = {
+    2: FmiTarget(2, "pythonfmu", "fmi2slave.py", "linux64",
+                 (("canGetAndSetFMUstate", True), ("canSerializeFMUstate", True)),
+                 rewrite_xml, documentation=True),
+    3: FmiTarget(3, "pythonfmu3", "fmi3slave.py", "x86_64-linux",
+                 (("canGetAndSetFMUState", True), ("canSerializeFMUState", True),
+                  ("canHandleVariableCommunicationStepSize", True)),
+                 rewrite_xml3, subdir="fmi3", suffix="_fmi3", loader_tail=LOADER_FMI3,
+                 command="python build_fmus.py --fmi 3"),
+}
 
 
 def fmi_target(fmi: int = 2) -> FmiTarget:
