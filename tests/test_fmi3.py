@@ -271,7 +271,7 @@ def test_master_fmi2_fmi3_and_mixed_agree_bit_for_bit(fmu_paths, fmu3_paths, sce
 
 
 def test_master_names_the_fmi3_component_and_its_reason_on_bad_input(fmu3_paths):
-    from vga_fmu.cosim.backends import CosimError
+    from vga_fmu.cosim.component import CosimError
 
     with pytest.raises(CosimError) as e:
         _run_scenario("fig11_force_tracking.yaml", 0.2, "all", **{"inputs.kinematics.alpha": 2.0})
