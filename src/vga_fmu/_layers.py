@@ -51,7 +51,7 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
         "vga_fmu.contract", "vga_fmu.contract.interface",
     )),
     ("build", "the FMI 2.0 and 3.0 builders, model descriptions, documentation, Cython, standalone", (
-        "vga_fmu.fmi.cython_build", "vga_fmu.fmi.modeldesc", "vga_fmu.fmi.modeldesc3", "vga_fmu.fmi.fmudoc",
+        "vga_fmu.fmi.cython_build", "vga_fmu.fmi.modeldesc", "vga_fmu.fmi.fmudoc",
         "vga_fmu.fmi.build", "vga_fmu.fmi.build3", "vga_fmu.fmi.buildcli", "vga_fmu.fmi.standalone",
         "vga_fmu.fmi.catalogue",
     )),
@@ -60,7 +60,8 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
         "vga_fmu.cosim.signals", "vga_fmu.cosim.problems", "vga_fmu.cosim.wirings",
         "vga_fmu.cosim.components", "vga_fmu.cosim.plotspec", "vga_fmu.cosim.overrides",
         "vga_fmu.cosim.expect", "vga_fmu.cosim.sections", "vga_fmu.cosim.scenario",
-        "vga_fmu.cosim.algorithm", "vga_fmu.cosim.outdir", "vga_fmu.cosim.backends", "vga_fmu.cosim.fmi3",
+        "vga_fmu.cosim.algorithm", "vga_fmu.cosim.outdir", "vga_fmu.cosim.component",
+        "vga_fmu.cosim.backends", "vga_fmu.cosim.fmi3",
         "vga_fmu.cosim.locate", "vga_fmu.cosim.observers", "vga_fmu.cosim.manipulators", "vga_fmu.cosim.metrics",
         "vga_fmu.cosim.plots", "vga_fmu.cosim.run", "vga_fmu.cosim.clitools", "vga_fmu.cosim.cli",
         "vga_fmu.cosim.suite",
