@@ -14,6 +14,7 @@ Standard library only: this module is bundled into the FMUs.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, fields
 from functools import cached_property
 
@@ -454,6 +455,65 @@ RANGES: dict[str, tuple[float, float, str]] = {
 }
 
 PARAMETERS = {name: ParameterInfo(**{**info.__dict__, "limits": RANGES[name]}) for name, info in PARAMETERS.items()}
+
+#: parameter name -> the module that declared it (this one for the tables above)
+DECLARED_IN: dict[str, str] = dict.fromkeys(PARAMETERS, __name__)
+_RULES = (POSITIVE, NONNEGATIVE, ANY)
+
+
+def declare_parameter(name: str, value: float, unit: str, description: str, source: str, limits: tuple,
+                      rule=POSITIVE) -> ParameterInfo:
+    """Declare a new parameter where it is used (a new FMU's physics or slave module, at module level):
+    it joins :data:`PARAMETERS` and :data:`RANGES` as if it were written in the tables above.
+
+    ``limits`` is its physical range ``(min, max, reason)``; ``rule`` as for the tables (:data:`POSITIVE`,
+    :data:`NONNEGATIVE`, :data:`ANY`, :func:`at_least`, :func:`within`). Declaring the same parameter
+    again, identically (a module imported twice), changes nothing. The unit must be one of
+    :data:`vga_fmu.fmi.units.BASE_UNITS` (the build says so otherwise).
+
+    Raises
+    ------
+    ValueError
+        naming the parameter: a name declared before with another value, unit, description, source,
+        rule or range (and where), or a declaration that is not complete and consistent.
+    """
+    where = sys._getframe(1).f_globals.get("__name__", "?")
+    what = f"parameter {name!r} declared in {where}"
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"{what}: the name must be an identifier")
+    for field, text in (("unit", unit), ("description", description), ("source", source)):
+        if not isinstance(text, str) or not text.strip():
+            raise ValueError(f"{what}: its {field} must be a non-empty string")
+    if not (rule in _RULES or isinstance(rule, tuple) and rule[:1] in (("min",), ("range",))):
+        raise ValueError(f"{what}: unknown rule {rule!r} (POSITIVE, NONNEGATIVE, ANY, at_least(), within())")
+    try:
+        lo, hi, why = limits
+        lo, hi, v = float(lo), float(hi), float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: value must be a number and limits (min, max, reason)") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and lo <= v <= hi):
+        raise ValueError(f"{what}: its range [{lo:g}, {hi:g}] must be finite, min < max, and hold its "
+                         f"value {v:g}")
+    if not isinstance(why, str) or not why.strip():
+        raise ValueError(f"{what}: its range needs a reason (min, max, reason)")
+    info = ParameterInfo(name, v, unit, description, source, rule, (lo, hi, why))
+    old = PARAMETERS.get(name)
+    if old is not None:
+        if old == info:
+            return old
+        differ = [f"{f.name} {getattr(info, f.name)!r} (here) vs {getattr(old, f.name)!r}"
+                  for f in fields(ParameterInfo) if getattr(info, f.name) != getattr(old, f.name)]
+        raise ValueError(f"{what} clashes with the one of {DECLARED_IN.get(name, '?')}: "
+                         + "; ".join(differ) + " (one name, one meaning: rename it or use that one)")
+    PARAMETERS[name] = info
+    RANGES[name] = info.limits
+    DECLARED_IN[name] = where
+    try:
+        check(name, v)  # the default satisfies its rule
+    except ValueError:
+        del PARAMETERS[name], RANGES[name], DECLARED_IN[name]
+        raise
+    return info
 
 
 def default(name: str) -> float:

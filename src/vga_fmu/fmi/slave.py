@@ -127,6 +127,9 @@ class VgaSlave(SlaveBase):
     #: largest communication step validated against the fine reference [s], or None for any;
     #: a longer step runs but logs one warning per instance (docs/model.md, "FMU semantics")
     H_VALIDATED: float | None = None
+    #: place in the FMU registry (vga_fmu.fmi.models.FMU_MODULES: builds, contracts, docs/fmus.md), lower
+    #: first, ties by name; the default puts an FMU that declares none after the others
+    ORDER: int = 1000
 
     author = "vga-fmu"
     license = "MIT"

@@ -10,6 +10,7 @@ input with its reason. Standard library only.
 from __future__ import annotations
 
 import math
+import sys
 
 SIGNALS: dict[str, tuple[str, str]] = {
     "alpha": ("rad", "Wishbone angle, imposed by the vehicle"),
@@ -177,3 +178,85 @@ BASE_UNITS: dict[str, tuple[int, int, int, int, int]] = {
 def base_unit_attributes(unit: str) -> dict[str, str]:
     """The BaseUnit attributes (non-zero exponents) of ``unit``."""
     return {k: str(e) for k, e in zip(_E, BASE_UNITS[unit]) if e}
+
+
+#: signal name -> the module that declared it (this one for the tables above)
+DECLARED_IN: dict[str, str] = dict.fromkeys(SIGNALS, __name__)
+
+
+def _caller() -> str:
+    return sys._getframe(2).f_globals.get("__name__", "?")
+
+
+def declare_unit(unit: str, exponents) -> None:
+    """Declare a new unit where it is used (a new FMU's slave module, at module level): its SI base
+    exponents of (kg, m, s, A, rad) join :data:`BASE_UNITS`. The same declaration again changes nothing.
+
+    Raises
+    ------
+    ValueError
+        naming the unit: a unit known with other exponents, or exponents that are not five integers.
+    """
+    where = _caller()
+    try:
+        exps = tuple(int(e) for e in exponents)
+        ok = len(exps) == len(_E) and all(e == x for e, x in zip(exps, exponents))
+    except (TypeError, ValueError):
+        ok = False
+    if not isinstance(unit, str) or not unit.strip() or not ok:
+        raise ValueError(f"unit {unit!r} declared in {where}: needs a name and five integer exponents of "
+                         f"({', '.join(_E)})")
+    old = BASE_UNITS.get(unit)
+    if old is not None and old != exps:
+        raise ValueError(f"unit {unit!r} declared in {where} with exponents {exps} clashes with the known "
+                         f"{old} of ({', '.join(_E)})")
+    BASE_UNITS[unit] = exps
+
+
+def declare_signal(name: str, unit: str, description: str, input_range: tuple | None = None) -> None:
+    """Declare a new input or output name where it is used (a new FMU's slave module, at module level):
+    its unit and description join :data:`SIGNALS`, and ``input_range`` ``(min, max, reason)``, which
+    every input needs, :data:`INPUT_RANGES`, as if they were written in the tables above. The same
+    declaration again (a module imported twice) changes nothing; a signal of another FMU with another
+    description for this FMU is ``DESCRIPTIONS`` of the slave, not a new declaration.
+
+    Raises
+    ------
+    ValueError
+        naming the signal: a name known with another unit, description or range (and where), a unit
+        without base exponents (:func:`declare_unit` first), or an incomplete declaration.
+    """
+    where = _caller()
+    what = f"signal {name!r} declared in {where}"
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"{what}: the name must be an identifier")
+    if not isinstance(description, str) or not description.strip():
+        raise ValueError(f"{what}: its description must be a non-empty string")
+    if unit not in BASE_UNITS:
+        raise ValueError(f"{what}: unit {unit!r} has no SI base exponents in vga_fmu.fmi.units.BASE_UNITS "
+                         "(declare it with declare_unit first)")
+    rng = None
+    if input_range is not None:
+        try:
+            lo, hi, why = input_range
+            lo, hi = float(lo), float(hi)
+        except (TypeError, ValueError):
+            raise ValueError(f"{what}: input_range must be (min, max, reason)") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi) or not isinstance(why, str) or not why.strip():
+            raise ValueError(f"{what}: its input range [{lo:g}, {hi:g}] must be finite with min < max, and "
+                             "have a reason")
+        rng = (lo, hi, why)
+    old, old_rng = SIGNALS.get(name), INPUT_RANGES.get(name)
+    if old is not None:
+        differ = [f"{k} {a!r} (here) vs {b!r}" for k, a, b in
+                  (("unit", unit, old[0]), ("description", description, old[1]), ("input range", rng, old_rng))
+                  if a != b]
+        if differ:
+            raise ValueError(f"{what} clashes with the one of {DECLARED_IN.get(name, '?')}: " + "; ".join(differ)
+                             + " (one name, one meaning: rename it, or use that one and give this FMU's "
+                               "description in the slave's DESCRIPTIONS)")
+        return
+    SIGNALS[name] = (unit, description)
+    if rng is not None:
+        INPUT_RANGES[name] = rng
+    DECLARED_IN[name] = where

@@ -1,34 +1,74 @@
-"""The registry of the FMUs: the five components of the actuator, the whole actuator, and six for
-vehicle integration, one small module each.
+"""The registry of the FMUs, found in this package: every module ``*_fmu.py`` here is an FMU script
+that defines one :class:`~vga_fmu.fmi.slave.VgaSlave` subclass, whose name is the FMU's contract name
+(``modelName``). Nothing to register by hand: a new FMU is its module.
 
 Each module has a unique name (pythonfmu loads every FMU's script into one shared ``sys.modules``)
 and holds one thin class over the library. The builds, the contracts, docs/fmus.md and the tests
-that go over every FMU take the names from :data:`FMU_MODULES`.
+that go over every FMU take the names from :data:`FMU_MODULES`, in the order of the classes'
+``ORDER`` (then by name): the five components of the actuator, the whole actuator, and six for
+vehicle integration. :data:`FMU_MODULES` is found on first use (importing the modules: each may declare
+its new parameters and signals, :func:`vga_fmu.parameters.declare_parameter`,
+:func:`vga_fmu.fmi.units.declare_signal`), so importing one FMU script imports no other.
 """
 
 import importlib
+import pkgutil
 
-#: contract name -> module of the FMU script
-FMU_MODULES = {
-    "VgaKinematics": "vga_kinematics_fmu",
-    "VgaDrive": "vga_drive_fmu",
-    "VgaCurrentController": "vga_current_controller_fmu",
-    "VgaAngleController": "vga_angle_controller_fmu",
-    "VgaForceController": "vga_force_controller_fmu",
-    # vehicle integration: the whole actuator as one FMU
-    "VgaActuator": "vga_actuator_fmu",
-    "QuarterCar": "quarter_car_fmu",
-    "Skyhook": "skyhook_fmu",
-    # road input for masters without the road signals (SSP export): vga_fmu.vehicle.roadgen
-    "RoadProfile": "road_profile_fmu",
-    # full vehicle: vga_fmu.vehicle.full_car, .suspension, .em_actuator
-    "FullCar": "full_car_fmu",
-    "FullCarController": "full_car_controller_fmu",
-    "EmActuator": "em_actuator_fmu",
-}
+#: the file name ending of an FMU script in this package
+SUFFIX = "_fmu"
+
+_found: dict | None = None
+_finding = False
+
+
+def discover() -> dict:
+    """Contract name -> module of the FMU script, for every ``*_fmu`` module of this package (its
+    ``__path__``), ordered by the slave classes' ``ORDER``, then by name.
+
+    Raises
+    ------
+    ImportError
+        naming the module that defines no or several VgaSlave subclasses, or two modules that define
+        FMUs of one name (and whatever importing a module raises: a clash of declared names, ...).
+    """
+    global _finding
+    from ..slave import VgaSlave
+
+    if _finding:
+        raise ImportError(f"{__name__}.FMU_MODULES used while the FMU scripts are being imported (an FMU "
+                          "script must not import the registry, the builder or the catalogue at module level)")
+    _finding = True
+    try:
+        found, where = [], {}
+        for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+            if not info.name.endswith(SUFFIX) or info.ispkg:
+                continue
+            module = importlib.import_module(f"{__name__}.{info.name}")
+            classes = sorted(c.__name__ for c in vars(module).values() if isinstance(c, type)
+                             and issubclass(c, VgaSlave) and c is not VgaSlave and c.__module__ == module.__name__)
+            if len(classes) != 1:
+                raise ImportError(f"{module.__file__}: an FMU script defines exactly one VgaSlave subclass "
+                                  f"(named after the FMU), not {len(classes)}: {', '.join(classes) or 'none'}")
+            name = classes[0]
+            if name in where:
+                raise ImportError(f"two FMU scripts define the FMU {name}: {where[name]} and {info.name}")
+            where[name] = info.name
+            found.append((getattr(module, name).ORDER, name, info.name))
+    finally:
+        _finding = False
+    return {name: module for _, name, module in sorted(found)}
+
+
+def __getattr__(attr):
+    global _found
+    if attr == "FMU_MODULES":  # contract name -> module of the FMU script (discover), found once
+        if _found is None:
+            _found = discover()
+        return _found
+    raise AttributeError(f"module {__name__!r} has no attribute {attr!r}")
 
 
 def slave_class(name: str):
     """The slave class of contract FMU ``name``."""
-    module = importlib.import_module(f"vga_fmu.fmi.models.{FMU_MODULES[name]}")
+    module = importlib.import_module(f"{__name__}.{__getattr__('FMU_MODULES')[name]}")
     return getattr(module, name)

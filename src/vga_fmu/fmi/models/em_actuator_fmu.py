@@ -23,6 +23,7 @@ _F0 = default("m_l") * default("g")
 class EmActuator(VgaSlave):
     """Direct-drive electromagnetic suspension actuator (tubular permanent-magnet motor with a parallel spring carrying the static load, current-controlled): force reference and suspension travel rate in, actuator force, current, voltage and electrical power (regeneration credited) out."""
 
+    ORDER = 120
     INPUTS = (("F_ref", _F0, (-1e5, 1e5)), ("travel_rate", 0.0, (-50.0, 50.0)))
     OUTPUTS = ((("F_act", ()), ("P_elec", ()), ("E_elec", ()), ("I", ()), ("U", ("F_ref", "travel_rate")),
                 ("P_bus", ()), ("I_bus", ())) + tuple((n, ()) for n in _ENERGIES))

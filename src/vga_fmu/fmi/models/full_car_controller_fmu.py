@@ -34,6 +34,7 @@ _IN = ("v_z", "pitch_rate", "roll_rate") + _TRAVELS + ("a_x", "a_y") + _RATES + 
 class FullCarController(VgaSlave):
     """Suspension controller of the full car for four variable geometry actuators: modal skyhook damping of heave, pitch and roll, ride-height levelling, roll and pitch attitude control by the feed-forward of the load transfer from the longitudinal and lateral accelerations and slow integrals, or (ride_model) an LQR designed from the car's parameters on the Wk-weighted seat acceleration; four force references bounded to the actuator's range at alpha = 0."""
 
+    ORDER = 110
     INPUTS = (tuple((n, 0.0, (-50.0, 50.0)) for n in ("v_z", "pitch_rate", "roll_rate"))
               + tuple((n, 0.0, (-1.0, 1.0)) for n in _TRAVELS)
               + (("a_x", 0.0, (-50.0, 50.0)), ("a_y", 0.0, (-50.0, 50.0)))

@@ -28,6 +28,7 @@ _OUTS += tuple((f"F_tyre_dyn_{c}", (f"z_r_{c}",)) for c in CORNERS)
 class FullCar(VgaSlave):
     """Full car, 7 degrees of freedom (body heave, pitch, roll and four wheels) with a variable geometry actuator at each corner: four actuator forces, four road heights and the manoeuvre's longitudinal and lateral accelerations in; wishbone angles, heave acceleration at the centre of gravity and the driver's seat, roll and pitch, travels and dynamic tyre loads out."""
 
+    ORDER = 100
     INPUTS = (tuple((n, _F0, (-1e5, 1e5)) for n in _F) + tuple((n, 0.0, (-2.0, 2.0)) for n in _Z)
               + (("a_x", 0.0, (-50.0, 50.0)), ("a_y", 0.0, (-50.0, 50.0))))
     OUTPUTS = _OUTS

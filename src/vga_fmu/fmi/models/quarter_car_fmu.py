@@ -19,6 +19,7 @@ _OUTS = ("alpha", "a_s", "v_s", "z_s", "z_u", "travel", "tyre_deflection", "F_ty
 class QuarterCar(VgaSlave):
     """Quarter car with the variable geometry actuator as suspension actuator: road height and actuator force in, wishbone angle, body motion, suspension travel and tyre load out."""
 
+    ORDER = 70
     INPUTS = (("F_act", _F0, None), ("z_r", 0.0, None))
     OUTPUTS = (("alpha", ()), ("a_s", ("F_act",)), ("v_s", ()), ("z_s", ()), ("z_u", ()), ("travel", ()),
                ("tyre_deflection", ("z_r",)), ("F_tyre_dyn", ("z_r",)))

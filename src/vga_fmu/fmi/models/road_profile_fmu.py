@@ -15,6 +15,7 @@ _P = ("speed", "Gd_n0", "road_length", "road_seed", "n_min", "n_max", "waviness"
 class RoadProfile(VgaSlave):
     """Road height under the tyre at a constant speed: an ISO 8608 random profile (seeded harmonics) plus a raised-cosine bump or pothole."""
 
+    ORDER = 90
     OUTPUTS = (("z_r", ()),)
     PARAMETERS = _P
     DEFAULT_STEP = 1e-3

@@ -19,6 +19,7 @@ _LEVEL = ("k_level", "T_level", "ki_level", "F_level_max", "MR")  # (S1)-(S2), a
 class Skyhook(VgaSlave):
     """Skyhook suspension controller for the variable geometry actuator: force reference = nominal load minus c_sky times body velocity minus the ride-height levelling (k_level times the low-pass filtered suspension travel plus its bounded integral), bounded to the actuator's force range at alpha = 0."""
 
+    ORDER = 80
     INPUTS = (("v_s", 0.0, None), ("travel", 0.0, None))
     OUTPUTS = (("F_ref", ("v_s", "travel")),)
     PARAMETERS = ("c_sky", "gamma_max") + _GEOMETRY + _LEVEL

@@ -34,6 +34,7 @@ _F0 = default("m_l") * default("g")  # nominal load: the force at rest, gamma = 
 class VgaActuator(VgaSlave):
     """Variable geometry actuator, controlled: force reference and wishbone angle in, actuator force and electrical power out (kinematics, drive and the three controllers of eqs. (4)-(34))."""
 
+    ORDER = 60
     INPUTS = (("F_ref", _F0, None), ("alpha", 0.0, (-math.pi / 4, math.pi / 4)))
     OUTPUTS = ((("F_act", ("alpha",)), ("P_elec", ()), ("E_elec", ()), ("E_bus", ()), ("gamma", ()), ("I", ()),
                ("U", _ALL), ("M_fric", ()), ("P_bus", ()), ("I_bus", ()), ("E_spring", ("alpha",)))

@@ -11,6 +11,7 @@ _ALL = ("gamma_ref", "gamma")
 class VgaAngleController(VgaSlave):
     """VGA angle controller: lead-lag with integral action and anti-windup giving the motor-shaft moment reference, eq. (30)."""
 
+    ORDER = 40
     INPUTS = (("gamma_ref", 0.0, None), ("gamma", 0.0, None))
     OUTPUTS = (("M_ref", _ALL),)
     PARAMETERS = _P

@@ -11,6 +11,7 @@ _ALL = ("M_ref", "I")
 class VgaCurrentController(VgaSlave):
     """VGA current controller: PI with anti-windup, resistance feed-forward and current/voltage limits, eqs. (26)-(29)."""
 
+    ORDER = 30
     INPUTS = (("M_ref", 0.0, None), ("I", 0.0, None))
     OUTPUTS = (("U", _ALL), ("I_ref", ("M_ref",)))
     PARAMETERS = _P

@@ -11,6 +11,7 @@ _FRICTION = group_fields(Friction)
 class VgaDrive(VgaSlave):
     """VGA drive: DC motor (17)-(20), LuGre friction (21)-(23), reductor (13) and arm inertia (16)."""
 
+    ORDER = 20
     INPUTS = (("U", 0.0, None), ("M_d", 0.0, None), ("omega_imposed", 0.0, None))
     OUTPUTS = (("gamma", ()), ("gamma_dot", ()), ("omega_m", ()), ("I", ()), ("M_rel", ()),
                ("M_fric", ()), ("P_elec", ("U",)))

@@ -13,6 +13,7 @@ _F0 = default("m_l") * default("g")  # nominal load: the force at rest, gamma = 
 class VgaForceController(VgaSlave):
     """VGA force controller: feed-forward (32), lead-lag feedback with integral action (33) and bound (34)."""
 
+    ORDER = 50
     INPUTS = (("F_ref", _F0, None), ("F_act", _F0, None))
     OUTPUTS = (("gamma_ref", _ALL),)
     PARAMETERS = _P + _GEOMETRY

@@ -13,6 +13,7 @@ _ALL = ("alpha", "gamma")
 class VgaKinematics(VgaSlave):
     """VGA kinematics: actuator force, disturbance moment and spring state from alpha and gamma, eqs. (4)-(12)."""
 
+    ORDER = 10
     INPUTS = (("alpha", 0.0, (-math.pi / 4, math.pi / 4)), ("gamma", 0.0, None))
     OUTPUTS = (("F_act", _ALL), ("M_d", _ALL), ("l_s", _ALL), ("F_spring", _ALL), ("c_eff", _ALL))
     PARAMETERS = _GEOMETRY
