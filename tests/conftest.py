@@ -1,6 +1,7 @@
 """Shared fixtures (the built FMUs, built once per session, only if stale) and the test tiers.
 
-Every test module has one tier in TIERS (tests/test_tiers.py holds that each module is listed):
+Every test module has one tier, its row in TIERS or (a new FMU's test, which needs no edit here)
+its own module-level ``pytestmark = pytest.mark.TIER`` (tests/test_tiers.py holds that each has one):
 
 * ``unit``: the library in process, fast;
 * ``fmu``: builds or loads the FMUs (fmpy, fresh processes, hosts), still fast;

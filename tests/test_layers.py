@@ -24,7 +24,7 @@ def graph():
 
 def test_every_module_is_in_exactly_one_layer(graph):
     edges, _ = graph
-    layer = L.layer_of()  # raises for a module listed twice
+    layer = L.layer_of(names=edges)  # raises for a module listed twice
     assert sorted(set(edges) - set(layer)) == [], "modules in no layer of vga_fmu._layers.LAYERS"
     assert sorted(set(layer) - set(edges)) == [], "layer entries that name no module"
 
@@ -106,6 +106,19 @@ def test_the_reader_finds_circles_up_imports_and_private_names(tmp_path):
 def test_a_module_in_two_layers_is_refused():
     with pytest.raises(ValueError, match="vga_fmu.x is in two layers: a and b"):
         L.layer_of((("a", "", ("vga_fmu.x",)), ("b", "", ("vga_fmu.x",))))
+
+
+def test_an_entry_pkg_star_takes_the_modules_no_entry_names():
+    """``pkg.*`` gives its layer to every module under pkg that no entry names (the longest such pkg);
+    a module named by an entry keeps that entry's layer, and the reader finds an import up from it."""
+    layers = (("low", "", ("vga_fmu.a", "vga_fmu.a.b.*")), ("high", "", ("vga_fmu.a.*", "vga_fmu.a.named")),
+              ("top", "", ("vga_fmu.c",)))
+    found = L.layer_of(layers, ["vga_fmu.a.new", "vga_fmu.a.b.new", "vga_fmu.a.named", "vga_fmu.a", "vga_fmu.x"])
+    assert found == {"vga_fmu.a": 0, "vga_fmu.a.named": 1, "vga_fmu.c": 2, "vga_fmu.a.new": 1, "vga_fmu.a.b.new": 0}
+    edges = {"vga_fmu.a.b.new": {"vga_fmu.a.new": [3]}, "vga_fmu.a.new": {}}
+    assert L.up_imports(edges, layers) == ["vga_fmu.a.b.new (low) -> vga_fmu.a.new (high), line 3"]
+    with pytest.raises(ValueError, match=r"vga_fmu.a.\* is in two layers: low and high"):
+        L.layer_of((("low", "", ("vga_fmu.a.*",)), ("high", "", ("vga_fmu.a.*",))))
 
 
 def test_contributing_names_the_layers_in_order():

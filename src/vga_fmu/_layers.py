@@ -8,7 +8,9 @@ with a leading underscore, not a dunder). tests/test_layers.py holds all three
 on the source, with :func:`import_graph`; ``python -m vga_fmu._layers`` prints
 what it finds (CONTRIBUTING.md, "Layers").
 
-A new module gets its line here, in the lowest layer whose modules it needs.
+A new module gets its line here, in the lowest layer whose modules it needs, unless an entry
+``package.*`` takes it: a module under that package that no other entry names (a new FMU's
+script under ``vga_fmu.fmi.models``, its physics under ``vga_fmu.vehicle``).
 Standard library only (read by the test and by nothing else in the package).
 """
 
@@ -37,15 +39,11 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
         "vga_fmu.vehicle.roadgen", "vga_fmu.vehicle.road", "vga_fmu.vehicle.comfort",
         "vga_fmu.vehicle.skyhook", "vga_fmu.vehicle.suspension", "vga_fmu.vehicle.ride_lqr",
         "vga_fmu.vehicle.ride_design", "vga_fmu.vehicle.em_actuator", "vga_fmu.vehicle.force_bandwidth",
+        "vga_fmu.vehicle.*",  # a new module of vehicle physics (a new FMU's), not listed above
     )),
     ("fmi", "the FMUs' slave base and slave classes (bundled into the FMUs), the archive checks", (
         "vga_fmu.fmi.exit_guard", "vga_fmu.fmi.slave", "vga_fmu.fmi.archive", "vga_fmu.fmi.models",
-        "vga_fmu.fmi.models.vga_kinematics_fmu", "vga_fmu.fmi.models.vga_drive_fmu",
-        "vga_fmu.fmi.models.vga_current_controller_fmu", "vga_fmu.fmi.models.vga_angle_controller_fmu",
-        "vga_fmu.fmi.models.vga_force_controller_fmu", "vga_fmu.fmi.models.vga_actuator_fmu",
-        "vga_fmu.fmi.models.quarter_car_fmu", "vga_fmu.fmi.models.skyhook_fmu",
-        "vga_fmu.fmi.models.road_profile_fmu", "vga_fmu.fmi.models.full_car_fmu",
-        "vga_fmu.fmi.models.full_car_controller_fmu", "vga_fmu.fmi.models.em_actuator_fmu",
+        "vga_fmu.fmi.models.*",  # every FMU script, the twelve and the next
     )),
     ("contract", "the published contracts as data: load, hash, generate from a slave class, claim", (
         "vga_fmu.contract", "vga_fmu.contract.interface",
@@ -86,14 +84,24 @@ PACKAGE = "vga_fmu"
 SOURCE = Path(__file__).resolve().parent
 
 
-def layer_of(layers=LAYERS) -> dict[str, int]:
-    """Module name -> index of its layer in ``layers`` (ValueError for a module in two layers)."""
+def layer_of(layers=LAYERS, names=()) -> dict[str, int]:
+    """Module name -> index of its layer in ``layers`` (ValueError for a module in two layers): every
+    module named in ``layers``, and each of ``names`` that none names but an entry ``package.*`` takes
+    (the longest such package)."""
     out: dict[str, int] = {}
+    wild: dict[str, int] = {}
     for i, (name, _what, modules) in enumerate(layers):
         for m in modules:
-            if m in out:
-                raise ValueError(f"{m} is in two layers: {layers[out[m]][0]} and {name}")
-            out[m] = i
+            seen = wild if m.endswith(".*") else out
+            key = m[:-1] if m.endswith(".*") else m  # "pkg.*" -> "pkg."
+            if key in seen:
+                raise ValueError(f"{m} is in two layers: {layers[seen[key]][0]} and {name}")
+            seen[key] = i
+    for m in names:
+        if m not in out:
+            prefix = max((p for p in wild if m.startswith(p)), key=len, default=None)
+            if prefix is not None:
+                out[m] = wild[prefix]
     return out
 
 
@@ -252,7 +260,7 @@ def unknown_imports(edges: dict[str, dict[str, list[int]]]) -> list[str]:
 
 def up_imports(edges: dict[str, dict[str, list[int]]], layers=LAYERS) -> list[str]:
     """Each import of a module in a higher layer, as ``"a (layer) -> b (layer), line N"``."""
-    layer = layer_of(layers)
+    layer = layer_of(layers, edges)
     out = []
     for mod in sorted(edges):
         for target, lines in sorted(edges[mod].items()):
@@ -264,7 +272,7 @@ def up_imports(edges: dict[str, dict[str, list[int]]], layers=LAYERS) -> list[st
 
 def main() -> int:
     edges, private = import_graph()
-    layer = layer_of()
+    layer = layer_of(LAYERS, edges)
     missing = sorted(set(edges) - set(layer))
     gone = sorted(set(layer) - set(edges))
     found = {

@@ -6,7 +6,9 @@ of docs/model.md where a value the paper leaves open is settled) and the rule it
 must satisfy. The parameter groups below (one per physical part) take their
 defaults from that table and refuse invalid values with a message naming the
 parameter and the rule. Derived values (``l_s0`` by (5), ``F_s0`` by (15)) are
-computed, never typed in.
+computed, never typed in. A new FMU's parameter is declared where it is used, in its physics or
+slave module (:func:`declare_parameter`): it joins the same tables, and a name declared twice with
+another meaning is refused.
 
 Standard library only: this module is bundled into the FMUs.
 """
@@ -510,9 +512,9 @@ def declare_parameter(name: str, value: float, unit: str, description: str, sour
     DECLARED_IN[name] = where
     try:
         check(name, v)  # the default satisfies its rule
-    except ValueError:
+    except ValueError as e:
         del PARAMETERS[name], RANGES[name], DECLARED_IN[name]
-        raise
+        raise ValueError(f"{what}: {e}") from None
     return info
 
 

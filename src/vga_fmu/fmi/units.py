@@ -4,7 +4,9 @@
 description; parameters take theirs from :data:`vga_fmu.parameters.PARAMETERS`.
 ``BASE_UNITS`` gives each unit's SI base-unit exponents for the model
 description's UnitDefinitions; ``INPUT_RANGES`` the physical range of every
-input with its reason. Standard library only.
+input with its reason. A new FMU's signals and units are declared where they are used, in its slave
+module (:func:`declare_signal`, :func:`declare_unit`): they join the same tables, and a name declared
+twice with another meaning is refused. Standard library only.
 """
 
 from __future__ import annotations
