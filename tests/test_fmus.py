@@ -224,13 +224,20 @@ def test_invalid_parameter_is_refused_with_logged_reason(fmu_paths, name):
     params = [v for v in read_model_description(str(fmu_paths[name])).modelVariables
               if v.causality == "parameter" and v.type == "Real"]
     from vga_fmu.parameters import PARAMETERS, POSITIVE
-    victim = next(v.name for v in params if PARAMETERS[v.name].rule == POSITIVE)
+    if not params:
+        pytest.skip(f"{name} has no Real parameter")
+    victim = next((v.name for v in params if PARAMETERS[v.name].rule == POSITIVE), None)
+    bad, why = -1.0, ("positive",)
+    if victim is None:  # no positive parameter: one above its range
+        victim = params[0].name
+        lo, hi, _ = PARAMETERS[victim].limits
+        bad, why = hi + (hi - lo) + 1.0, ("outside its physical range", "must be within")
     logs = []
-    inst = _Instance(fmu_paths[name], name, logs, **{victim: -1.0})
+    inst = _Instance(fmu_paths[name], name, logs, **{victim: bad})
     try:
         with pytest.raises(FMICallException):
             inst.fmu.doStep(0.0, H)
-        assert any(f"parameter {victim}" in m and "positive" in m for _, m in logs), logs
+        assert any(f"parameter {victim}" in m and any(w in m for w in why) for _, m in logs), logs
     finally:
         inst.free()
 
