@@ -245,6 +245,16 @@ def test_a_name_declared_again_with_another_meaning_is_refused(checkout):
     assert p.returncode == 1
     assert ("ValueError: signal 'v_demo' declared in vga_fmu.fmi.models.demo_clash_fmu clashes with the one of "
             "vga_fmu.fmi.models.demo_damper_fmu: unit 'm' (here) vs 'm/s'") in p.stderr, p.stderr
+    # an FMU script without its slave class is refused, naming the file
+    empty = clash.with_name("demo_empty_fmu.py")
+    empty.write_text('"""FMU script: none (its class is missing)."""\nfrom .demo_damper_fmu import DemoDamper\n')
+    try:
+        p = _run([sys.executable, "-c", "from vga_fmu.fmi.models import FMU_MODULES"], root, env, ok=False)
+    finally:
+        empty.unlink()
+    assert p.returncode == 1
+    assert f"ImportError: {empty}: an FMU script defines exactly one VgaSlave subclass (named after the FMU), " \
+           "not 0: none" in p.stderr, p.stderr
 
 
 def test_declarations_in_process():
