@@ -245,6 +245,17 @@ def test_a_name_declared_again_with_another_meaning_is_refused(checkout):
     assert p.returncode == 1
     assert ("ValueError: signal 'v_demo' declared in vga_fmu.fmi.models.demo_clash_fmu clashes with the one of "
             "vga_fmu.fmi.models.demo_damper_fmu: unit 'm' (here) vs 'm/s'") in p.stderr, p.stderr
+    # a slave that uses a name nobody declared is refused, naming what to declare
+    bare = clash.with_name("demo_bare_fmu.py")
+    bare.write_text(SLAVE.replace("class DemoDamper(", "class DemoBare(").replace('declare_signal("p_demo"', '("p_demo"')
+                    .replace("(\"c_demo\",)", "(\"c_demo\", \"k_bare\")"))
+    try:
+        p = _run([sys.executable, "-c", "from vga_fmu.fmi.models import FMU_MODULES"], root, env, ok=False)
+    finally:
+        bare.unlink()
+    assert p.returncode == 1
+    assert (f"ImportError: {bare}: DemoBare uses names no table holds: signal 'p_demo' (declare_signal); "
+            "parameter 'k_bare' (declare_parameter)") in p.stderr, p.stderr
     # an FMU script without its slave class is refused, naming the file
     empty = clash.with_name("demo_empty_fmu.py")
     empty.write_text('"""FMU script: none (its class is missing)."""\nfrom .demo_damper_fmu import DemoDamper\n')

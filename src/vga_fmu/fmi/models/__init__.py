@@ -53,10 +53,36 @@ def discover() -> dict:
             if name in where:
                 raise ImportError(f"two FMU scripts define the FMU {name}: {where[name]} and {info.name}")
             where[name] = info.name
+            undeclared(getattr(module, name), module.__file__)
             found.append((getattr(module, name).ORDER, name, info.name))
     finally:
         _finding = False
     return {name: module for _, name, module in sorted(found)}
+
+
+def undeclared(cls, where: str) -> None:
+    """Refuse a slave class whose interface uses a name or unit that no table holds and nothing
+    declared, naming ``where`` and the declaration it needs.
+
+    Raises
+    ------
+    ImportError
+        listing each undeclared signal, parameter, input range or unit.
+    """
+    from ...parameters import PARAMETERS
+    from ..units import BASE_UNITS, INPUT_RANGES, SIGNALS
+
+    missing = [f"signal {n!r} (declare_signal)" for n in [i[0] for i in cls.INPUTS] + [o[0] for o in cls.OUTPUTS]
+               if n not in SIGNALS]
+    missing += [f"input range of {n!r} (declare_signal(..., input_range))" for n, _, lim in cls.INPUTS
+                if lim is None and n in SIGNALS and n not in INPUT_RANGES]
+    missing += [f"parameter {n!r} (declare_parameter)" for n in cls.PARAMETERS if n not in PARAMETERS]
+    units = {SIGNALS[n][0] for n in [i[0] for i in cls.INPUTS] + [o[0] for o in cls.OUTPUTS] if n in SIGNALS}
+    units |= {PARAMETERS[n].unit for n in cls.PARAMETERS if n in PARAMETERS}
+    missing += [f"unit {u!r} (declare_unit)" for u in sorted(units - set(BASE_UNITS))]
+    if missing:
+        raise ImportError(f"{where}: {cls.__name__} uses names no table holds: {'; '.join(missing)} "
+                          "(vga_fmu.parameters, vga_fmu.fmi.units; CONTRIBUTING.md, \"Adding an FMU\")")
 
 
 def __getattr__(attr):
