@@ -303,6 +303,7 @@ class FullCar:
         self.p = p if p is not None else FullCarParameters()
         self.dt_vehicle = check("dt_vehicle", dt_vehicle)
         self.A, self.B = state_matrices(self.p)
+        self._A_acc, self._B_acc = self.A[7:10], self.B[7:10]  # the body's accelerations (direct_outputs)
         self.x = [0.0] * 14
         self._cache: dict[float, tuple] = {}
         self._es = travel_vectors(self.p)
@@ -338,21 +339,24 @@ class FullCar:
         roll and their rates, then per corner the travels (F5), their rates and the wishbone angles (V1)."""
         p, x = self.p, self.x
         q, v = x[:7], x[7:]
-        s = [dot(e, q) for e in self._es]
-        sd = [dot(e, v) for e in self._es]
+        e0, e1, e2, e3 = self._es
+        s0, s1, s2, s3 = dot(e0, q), dot(e1, q), dot(e2, q), dot(e3, q)
         MR, l = p.MR, p.l
-        return (q[0], v[0], q[1], v[1], q[2], v[2], *s, *sd, *[alpha_of_travel(MR * si, l) for si in s])
+        return (q[0], v[0], q[1], v[1], q[2], v[2], s0, s1, s2, s3, dot(e0, v), dot(e1, v), dot(e2, v), dot(e3, v),
+                alpha_of_travel(MR * s0, l), alpha_of_travel(MR * s1, l), alpha_of_travel(MR * s2, l),
+                alpha_of_travel(MR * s3, l))
 
     def direct_outputs(self, F_act, z_r, dz_r, a_x: float, a_y: float) -> tuple:
         """The outputs that depend directly on the inputs, named in :data:`DIRECT_OUTPUTS`: the heave
         acceleration at the centre of gravity and at the seat, and the dynamic tyre loads."""
         p, x = self.p, self.x
-        u = self._u(F_act, z_r, dz_r, a_x, a_y)
-        A, B = self.A, self.B
-        acc = [dot(A[r], x) + dot(B[r], u) for r in range(7, 10)]
+        F0 = p.F_nom
+        u = [F_act[0] - F0, F_act[1] - F0, F_act[2] - F0, F_act[3] - F0, *z_r, *dz_r, a_x, a_y]  # as _u
+        z2, th2, ph2 = affine(self._A_acc, x, self._B_acc, u)  # rows 7-9 of x' = A x + B u
         k_t, c_t = p.k_t, p.c_t
-        return (acc[0], acc[0] - p.x_seat * acc[1] + p.y_seat * acc[2],
-                *[k_t * (z_r[i] - x[3 + i]) + c_t * (dz_r[i] - x[10 + i]) for i in range(4)])
+        return (z2, z2 - p.x_seat * th2 + p.y_seat * ph2,
+                k_t * (z_r[0] - x[3]) + c_t * (dz_r[0] - x[10]), k_t * (z_r[1] - x[4]) + c_t * (dz_r[1] - x[11]),
+                k_t * (z_r[2] - x[5]) + c_t * (dz_r[2] - x[12]), k_t * (z_r[3] - x[6]) + c_t * (dz_r[3] - x[13]))
 
     def _step_map(self, h: float):
         """(P, G): x(h) = P x0 + G w over a step h, w = [u0' (10), du (10)] with

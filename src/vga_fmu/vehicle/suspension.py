@@ -150,6 +150,7 @@ class FullCarControl:
         self.x_w = [0.0] * 6
         self.K = None
         self._memo = None  # (inputs and state, unbounded references) of the last F_ref
+        self._decay: dict = {}  # (h, T_level) -> e^(-h / T_level) (advance)
         if self.ride_model:
             design = {n: check(n, v) for n, v in zip(RIDE_PARAMETERS, (f_act_ride, rho_ride, w_s_ride, w_t_ride,
                                                                           speed_ride))}
@@ -286,15 +287,22 @@ class FullCarControl:
         h_s, th_s, ph_s = self.modal_travels(travels)
         T = self.T_level
         if T > 0.0:
-            a = math.exp(-h / T)
+            a = self._decay.get((h, T))  # e^(-h / T): one exp per step length
+            if a is None:
+                if len(self._decay) > 8:
+                    self._decay.clear()
+                a = self._decay[(h, T)] = math.exp(-h / T)
             area_h = h_s * h + (self.h_f - h_s) * T * (1.0 - a)  # integral of h_f over the step
             h_f = h_s + (self.h_f - h_s) * a
         else:
             area_h, h_f = h_s * h, h_s
-        if all(self.F_min <= f <= self.F_max for f in F):  # conditional integration
+        lo, hi = self.F_min, self.F_max
+        if lo <= F[0] <= hi and lo <= F[1] <= hi and lo <= F[2] <= hi and lo <= F[3] <= hi:  # conditional integration
             bz, by, bx = self.bounds
-            clip = lambda v, b: -b if v < -b else b if v > b else v
-            self.F_Iz = clip(self.F_Iz + self.S_z * self.ki_level * area_h, bz)
-            self.M_Iy = clip(self.M_Iy + self.S_th * self.ki_att * th_s * h, by)
-            self.M_Ix = clip(self.M_Ix + self.S_ph * self.ki_att * ph_s * h, bx)
+            v = self.F_Iz + self.S_z * self.ki_level * area_h
+            self.F_Iz = -bz if v < -bz else bz if v > bz else v
+            v = self.M_Iy + self.S_th * self.ki_att * th_s * h
+            self.M_Iy = -by if v < -by else by if v > by else v
+            v = self.M_Ix + self.S_ph * self.ki_att * ph_s * h
+            self.M_Ix = -bx if v < -bx else bx if v > bx else v
         self.h_f = h_f

@@ -26,9 +26,9 @@ _LAW = ("c_sky", "k_level", "T_level", "ki_level", "F_level_max", "k_att", "ki_a
 _TRAVELS = tuple(f"travel_{c}" for c in CORNERS)
 _RATES = tuple(f"travel_rate_{c}" for c in CORNERS)
 _ROAD = tuple(f"z_r_{c}" for c in CORNERS)
-_travels, _rates, _road = attrgetter(*_TRAVELS), attrgetter(*_RATES), attrgetter(*_ROAD)  # obj -> tuple
 _F_REF = tuple(f"F_ref_{c}" for c in CORNERS)
 _IN = ("v_z", "pitch_rate", "roll_rate") + _TRAVELS + ("a_x", "a_y") + _RATES + ("z", "pitch", "roll") + _ROAD
+_inputs = attrgetter(*_IN)  # obj -> the tuple of its inputs, in _IN order (one C call)
 
 
 class FullCarController(VgaSlave):
@@ -53,14 +53,15 @@ class FullCarController(VgaSlave):
                               Geometry(**self.params(*_GEOMETRY)), self.gamma_max, **self.params(*_LAW),
                               ride_model=self.ride_model, **self.params(*RIDE_PARAMETERS))
 
-    def _u(self):
-        return (self.v_z, self.pitch_rate, self.roll_rate, _travels(self), self.a_x, self.a_y)
-
-    def _extra(self):
-        return dict(travel_rates=_rates(self), body=(self.z, self.pitch, self.roll), road=_road(self))
+    def _args(self):
+        """The law's arguments from the inputs: (v_z, pitch_rate, roll_rate, travels, a_x, a_y,
+        travel_rates, body = (z, pitch, roll), road), from one read of all inputs."""
+        v = _inputs(self)
+        return v[0], v[1], v[2], v[3:7], v[7], v[8], v[9:13], v[13:16], v[16:20]
 
     def compute_outputs(self):
-        self.__dict__.update(zip(_F_REF, self.model.F_ref(*self._u(), **self._extra())))
+        self.__dict__.update(zip(_F_REF, self.model.F_ref(*self._args())))
 
     def advance(self, h):
-        self.model.advance(*self._u(), h, **self._extra())
+        a = self._args()
+        self.model.advance(*a[:6], h, *a[6:])
