@@ -63,12 +63,17 @@ def em_limits(road_class: str, speed_kmh: float, overrides: dict | None = None, 
     return out
 
 
-def table(cases=CASES) -> str:
-    """The Markdown table of docs/ride-control.md, section 4 (worst and best corner of each share)."""
+def run_cases(cases=CASES) -> list:
+    """[(case, :func:`em_limits` of it)] for each case (label, road class, speed, overrides)."""
+    return [((label, cls, v, ov), em_limits(cls, v, ov)) for label, cls, v, ov in cases]
+
+
+def table(results=None) -> str:
+    """The Markdown table of docs/ride-control.md, section 4 (the range over the corners of each share),
+    from :func:`run_cases` (run now if not given)."""
     lines = ["| case | class | km/h | seat Wk EM / passive | F_ref at its bound | winding voltage at its limit "
              "| RMS F_ref - F_act [N] |", "|---|---|---|---|---|---|---|"]
-    for label, cls, v, ov in cases:
-        r = em_limits(cls, v, ov)
+    for (label, cls, v, _), r in (run_cases() if results is None else results):
         b, u, e = ((min(r[c][k] for c in CORNERS), max(r[c][k] for c in CORNERS))
                    for k in ("bound", "voltage", "track_rms"))
         lines.append(f"| {label} | {cls} | {v:g} | {r['seat_wk_ratio']:.3f} | {100 * b[0]:.0f}-{100 * b[1]:.0f} % "
