@@ -6,10 +6,10 @@ import sys
 from pathlib import Path
 
 try:
-    from vga_fmu.fmi.buildcli import main
+    from vga_fmu.cli.build import main
 except ImportError:  # running from a checkout without installing
     sys.path.insert(0, str(Path(__file__).resolve().parent / "src"))
-    from vga_fmu.fmi.buildcli import main
+    from vga_fmu.cli.build import main
 
 if __name__ == "__main__":
     sys.exit(main())

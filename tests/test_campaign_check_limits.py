@@ -268,7 +268,7 @@ def test_a_full_disk_under_the_junit_is_one_message(tmp_path, monkeypatch, capsy
     import argparse
 
     import vga_fmu.files as files
-    from vga_fmu.contract.cli import _cmd_check
+    from vga_fmu.cli.check import cmd_check
 
     def full(path, data):
         raise OSError(28, "No space left on device", str(path))
@@ -276,7 +276,7 @@ def test_a_full_disk_under_the_junit_is_one_message(tmp_path, monkeypatch, capsy
     monkeypatch.setattr(files, "write_bytes_atomic", full)
     args = argparse.Namespace(fmus=[], contract=None, quick=True, reference=None, junit=str(tmp_path / "j.xml"),
                               verbose=False, timeout=10.0, fmu_timeout=60.0, sandbox=False)
-    assert _cmd_check(args) == 2
+    assert cmd_check(args) == 2
     err = capsys.readouterr().err
     assert "No space left on device" in err and str(tmp_path / "j.xml") in err and len(err.splitlines()) == 1
 

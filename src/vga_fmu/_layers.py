@@ -8,6 +8,12 @@ with a leading underscore, not a dunder). tests/test_layers.py holds all three
 on the source, with :func:`import_graph`; ``python -m vga_fmu._layers`` prints
 what it finds (CONTRIBUTING.md, "Layers").
 
+A module's ``if __name__ == "__main__":`` block at module level is an entry
+point, not part of the module: what it imports (the module's command line in
+:mod:`vga_fmu.cli`, the top layer) is no dependency of the module, so neither
+an import up nor a circle; it must still name modules that exist
+(:func:`entry_imports`).
+
 A new module gets its line here, in the lowest layer whose modules it needs.
 Standard library only (read by the test and by nothing else in the package).
 """
@@ -52,7 +58,7 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     )),
     ("build", "the FMI 2.0 and 3.0 builders, model descriptions, documentation, Cython, standalone", (
         "vga_fmu.fmi.cython_build", "vga_fmu.fmi.modeldesc", "vga_fmu.fmi.modeldesc3", "vga_fmu.fmi.fmudoc",
-        "vga_fmu.fmi.build", "vga_fmu.fmi.build3", "vga_fmu.fmi.buildcli", "vga_fmu.fmi.standalone",
+        "vga_fmu.fmi.build", "vga_fmu.fmi.build3", "vga_fmu.fmi.standalone",
         "vga_fmu.fmi.catalogue",
     )),
     ("cosim", "the co-simulation master", (
@@ -62,23 +68,25 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
         "vga_fmu.cosim.expect", "vga_fmu.cosim.sections", "vga_fmu.cosim.scenario",
         "vga_fmu.cosim.algorithm", "vga_fmu.cosim.outdir", "vga_fmu.cosim.backends", "vga_fmu.cosim.fmi3",
         "vga_fmu.cosim.locate", "vga_fmu.cosim.observers", "vga_fmu.cosim.manipulators", "vga_fmu.cosim.metrics",
-        "vga_fmu.cosim.plots", "vga_fmu.cosim.run", "vga_fmu.cosim.clitools", "vga_fmu.cosim.cli",
-        "vga_fmu.cosim.suite",
+        "vga_fmu.cosim.plots", "vga_fmu.cosim.run", "vga_fmu.cosim.clitools", "vga_fmu.cosim.suite",
     )),
     ("applications", "uses of the master: contract checks and hosts, sweeps, SSP, references, the docs' "
                      "generated tables", (
-        "vga_fmu.contract.host", "vga_fmu.contract.behaviour", "vga_fmu.contract.cli",
-        "vga_fmu.contract.__main__", "vga_fmu.hostenv", "vga_fmu.reference", "vga_fmu.ssp",
+        "vga_fmu.contract.host", "vga_fmu.contract.behaviour", "vga_fmu.contract.cli", "vga_fmu.hostenv", "vga_fmu.reference", "vga_fmu.ssp",
         "vga_fmu.sweep", "vga_fmu.sweep.spec", "vga_fmu.sweep.cache", "vga_fmu.sweep.executors",
         "vga_fmu.sweep.ship", "vga_fmu.sweep.plot", "vga_fmu.sweep.points", "vga_fmu.sweep.engine",
-        "vga_fmu.sweep.report", "vga_fmu.sweep.cli", "vga_fmu.docgen",
+        "vga_fmu.sweep.report", "vga_fmu.docgen",
     )),
     ("paper", "the paper's figures and the full-car study through the product (vga-fmu paper)", (
         "vga_fmu.analysis", "vga_fmu.analysis.figures", "vga_fmu.analysis.power", "vga_fmu.analysis.plots",
         "vga_fmu.analysis.paper", "vga_fmu.analysis.fullcar_runs", "vga_fmu.analysis.fullcar_tables",
     )),
-    ("cli", "the vga-fmu command", (
-        "vga_fmu.cli", "vga_fmu.__main__",
+    ("cli", "the command line: the vga-fmu command and the python -m entries, each command's argparse", (
+        "vga_fmu.cli", "vga_fmu.cli.__main__", "vga_fmu.cli.build", "vga_fmu.cli.cosim", "vga_fmu.cli.test",
+        "vga_fmu.cli.check", "vga_fmu.cli.sweep", "vga_fmu.cli.paper", "vga_fmu.cli.ssp", "vga_fmu.cli.hostenv",
+        "vga_fmu.cli.reference", "vga_fmu.cli.report", "vga_fmu.cli.contract", "vga_fmu.cli.docgen",
+        "vga_fmu.cli.catalogue", "vga_fmu.cli.cython_build", "vga_fmu.cli.ride_design", "vga_fmu.cli.fullcar",
+        "vga_fmu.__main__", "vga_fmu.contract.__main__",
     )),
 )
 
@@ -122,6 +130,16 @@ def _private(name: str) -> bool:
     return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
 
 
+def _main_guard(node) -> bool:
+    """``if __name__ == "__main__":`` (either way round)."""
+    if not (isinstance(node, ast.If) and isinstance(node.test, ast.Compare) and len(node.test.ops) == 1
+            and isinstance(node.test.ops[0], ast.Eq)):
+        return False
+    sides = [node.test.left, node.test.comparators[0]]
+    return (any(isinstance(x, ast.Name) and x.id == "__name__" for x in sides)
+            and any(isinstance(x, ast.Constant) and x.value == "__main__" for x in sides))
+
+
 def import_graph(source: Path = SOURCE):
     """The package's imports, read from the source with :mod:`ast` (module level and inside functions,
     relative imports resolved).
@@ -130,18 +148,34 @@ def import_graph(source: Path = SOURCE):
     (``from a import b`` is an import of ``a.b`` when that is a module, of ``a`` otherwise);
     ``private`` lists ``(module, line, "other.module._name")`` for each use of another module's
     private name, by ``from other import _name`` or by ``other._name`` on an imported module.
+    The imports of a module-level ``if __name__ == "__main__":`` block are not among ``edges``
+    (:func:`entry_imports`).
     """
+    edges, _entry, private = _read(source)
+    return edges, private
+
+
+def entry_imports(source: Path = SOURCE) -> dict[str, dict[str, list[int]]]:
+    """The imports of each module's ``if __name__ == "__main__":`` block (its entry point), as
+    :func:`import_graph`'s ``edges``: module -> ``{imported module: [line, ...]}``."""
+    return _read(source)[1]
+
+
+def _read(source: Path):
     mods = modules(source)
     edges: dict[str, dict[str, list[int]]] = {m: {} for m in mods}
+    entry: dict[str, dict[str, list[int]]] = {m: {} for m in mods}
     private: list[tuple[str, int, str]] = []
     for mod, path in mods.items():
         tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
         is_package = path.name == "__init__.py"
         bound: dict[str, str] = {}  # local name -> vga_fmu module it is bound to
+        guarded = {id(n) for top in tree.body if _main_guard(top) for n in ast.walk(top)}
+        node = None
 
         def add(target: str, line: int) -> None:
             if target != mod:
-                edges[mod].setdefault(target, []).append(line)
+                (entry if id(node) in guarded else edges)[mod].setdefault(target, []).append(line)
 
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
@@ -172,7 +206,7 @@ def import_graph(source: Path = SOURCE):
                 owner = _dotted(node.value, bound)
                 if owner is not None and owner != mod and owner in mods:
                     private.append((mod, node.lineno, f"{owner}.{node.attr}"))
-    return edges, private
+    return edges, entry, private
 
 
 def _dotted(node, bound: dict[str, str]) -> str | None:
@@ -245,7 +279,8 @@ def cycles(edges: dict[str, dict[str, list[int]]]) -> list[list[str]]:
 
 
 def unknown_imports(edges: dict[str, dict[str, list[int]]]) -> list[str]:
-    """Each import of a ``vga_fmu`` module that does not exist (moved or renamed), as ``"a -> b, line N"``."""
+    """Each import of a ``vga_fmu`` module that does not exist (moved or renamed), as ``"a -> b, line N"``
+    (of :func:`import_graph`'s ``edges`` or of :func:`entry_imports`)."""
     return [f"{mod} -> {target}, line {lines[0]}" for mod in sorted(edges)
             for target, lines in sorted(edges[mod].items()) if target not in edges]
 
@@ -270,7 +305,7 @@ def main() -> int:
     found = {
         "modules in no layer": missing,
         "layer entries without a module": gone,
-        "imports of modules that do not exist": unknown_imports(edges),
+        "imports of modules that do not exist": unknown_imports(edges) + unknown_imports(entry_imports()),
         "import circles": [" -> ".join(c) for c in cycles(edges)],
         "imports up the layers": up_imports(edges),
         "private names of other modules": [f"{m}, line {n}: {name}" for m, n, name in sorted(private)],

@@ -9,8 +9,8 @@ Python), the FMUs' build ids (GUIDs), the scenario file and its overrides. It is
 or not at all (:func:`vga_fmu.files.write_text_atomic`).
 
 Entry points: :func:`write_run_report`, :func:`write_sweep_report`, :func:`write_paper_report`,
-:func:`write_report` (tells which from the folder) and the ``report`` subcommand
-(:func:`add_parser`).
+:func:`write_report` (tells which from the folder), the ``report`` subcommand's
+(:mod:`vga_fmu.cli.report`).
 """
 
 from __future__ import annotations
@@ -24,7 +24,6 @@ import math
 import os
 import re
 import subprocess
-import sys
 import zipfile
 from pathlib import Path
 
@@ -497,20 +496,3 @@ def write_report(folder) -> Path:
         return write_paper_report(folder)
     raise ValueError(f"{folder}: not a result folder of vga-fmu run, sweep or paper "
                      f"(no summary.json with metrics, no sweep.csv)")
-
-
-def main(args) -> int:
-    try:
-        path = write_report(args.result_dir)
-    except (ValueError, OSError) as e:
-        print(f"vga-fmu report: {e}", file=sys.stderr)
-        return 2
-    print(path)
-    return 0
-
-
-def add_parser(sub) -> None:
-    """Register the ``report`` subcommand on an argparse subparsers object."""
-    p = sub.add_parser("report", help="(re)write report.html of a result folder (run, sweep or paper)")
-    p.add_argument("result_dir", help="a folder written by vga-fmu run, sweep or paper")
-    p.set_defaults(func=main)

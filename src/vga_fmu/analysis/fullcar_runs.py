@@ -114,12 +114,7 @@ def ensure(results: Path, keys=None, backend: str = "direct", fresh: bool = Fals
     return out
 
 
-if __name__ == "__main__":
-    import argparse
+if __name__ == "__main__":  # its command line: vga_fmu.cli.fullcar
+    from vga_fmu.cli.fullcar import runs_main
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("keys", nargs="*", help="runs (default: all)")
-    ap.add_argument("--results", type=Path, default=Path("results") / "docs_full_vehicle")
-    ap.add_argument("--fresh", action="store_true")
-    a = ap.parse_args()
-    ensure(a.results, a.keys or None, fresh=a.fresh)
+    raise SystemExit(runs_main())

@@ -17,11 +17,9 @@ are the table's, or inside a generated block themselves.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -526,47 +524,7 @@ def load(results: Path, fresh: bool = False, log=print) -> dict:
     return {k: Run(d) for k, d in ensure(results, fresh=fresh, log=log).items()}
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--check", action="store_true", help="do not write; exit 1 if a table differs")
-    ap.add_argument("--results", type=Path, default=None,
-                    help="folder of the runs to reuse (missing ones are run); default: run all afresh "
-                         "into results/docs_full_vehicle")
-    ap.add_argument("--doc", type=Path, default=DOC)
-    ap.add_argument("--map", type=Path, default=None, metavar="SWEEP_CSV",
-                    help="the map's sweep.csv (vga-fmu sweep sweeps/full_car_map.yaml): its tables too")
-    a = ap.parse_args(argv)
-    results = a.results or Path("results") / "docs_full_vehicle"
-    R = load(results, fresh=a.results is None)
-    tables = generate(R, a.map)
-    if hold_default() and hold_cost(R) > 0.01:  # the rule the default follows (section 11)
-        print(f"the VGA's hold is on by default but costs {100 * hold_cost(R):.2f} % (> 1 %) of seat Wk or bus "
-              "power on the map's roads: switch its default off (VgaActuator.BOOLEANS)", file=sys.stderr)
-        return 1
-    text = a.doc.read_text()
-    new, found = rewrite(text, tables)
-    missing = sorted(set(tables) - set(found))
-    if missing:
-        print(f"{a.doc}: no generated block for {', '.join(missing)}", file=sys.stderr)
-        return 1
-    if a.check:
-        if new != text:
-            import difflib
+if __name__ == "__main__":  # its command line: vga_fmu.cli.fullcar
+    from vga_fmu.cli.fullcar import tables_main
 
-            sys.stdout.writelines(difflib.unified_diff(text.splitlines(True), new.splitlines(True),
-                                                       str(a.doc), "generated"))
-            print(f"{a.doc}: tables differ from the runs (python -m vga_fmu.analysis.fullcar_tables)",
-                  file=sys.stderr)
-            return 1
-        print(f"{a.doc}: {len(found)} tables equal the runs")
-        return 0
-    if new != text:
-        from ..files import write_text_atomic
-
-        write_text_atomic(a.doc, new)
-    print(f"{a.doc}: {len(found)} tables written from {results}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(tables_main())

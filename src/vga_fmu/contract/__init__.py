@@ -28,7 +28,6 @@ fails (docs/contract.md, "Versioning").
 
 from __future__ import annotations
 
-import argparse
 import copy
 import hashlib
 import json
@@ -214,43 +213,12 @@ def _diff(old: dict, new: dict) -> str:
     return "; ".join(parts) or "no difference"
 
 
-def _text(contract: dict) -> str:
+def contract_text(contract: dict) -> str:
+    """A contract as the text of its data file (what ``python -m vga_fmu.contract --write`` writes)."""
     return json.dumps(contract, indent=1, allow_nan=False) + "\n"
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m vga_fmu.contract",
-                                 description="Regenerate the published FMU contracts from the slave classes.")
-    ap.add_argument("names", nargs="*", help="contract names (default: every FMU of the package)")
-    ap.add_argument("--write", action="store_true", help=f"write the contracts into {DATA_DIR}")
-    ap.add_argument("--bump", action="store_true",
-                    help="publish a changed interface under a new version (minor: additions only; else major)")
-    ap.add_argument("--out", default=str(DATA_DIR), help="folder of the contract data (default: the package's)")
-    args = ap.parse_args(argv)
-    from ..fmi.models import FMU_MODULES
+if __name__ == "__main__":  # its command line: vga_fmu.cli.contract
+    from vga_fmu.cli.contract import main
 
-    out_dir = Path(args.out)
-    stale = 0
-    for name in args.names or list(FMU_MODULES):
-        path = out_dir / f"{name}.json"
-        old = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
-        try:
-            contract, what = publish(generate(name), old, args.bump)
-        except ValueError as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 1
-        changed = old is None or _text(contract) != _text(old)
-        if args.write and changed:
-            from ..files import write_text_atomic
-
-            out_dir.mkdir(parents=True, exist_ok=True)
-            write_text_atomic(path, _text(contract))
-            print(f"{name}: {what}: wrote {path}")
-        else:
-            stale += changed
-            print(f"{name}: {what}{' (the data differs: run with --write)' if changed else ''}")
-    return 1 if stale and not args.write else 0
-
-
-if __name__ == "__main__":
     sys.exit(main())

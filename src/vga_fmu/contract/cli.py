@@ -1,4 +1,5 @@
-"""``vga-fmu check FMU [FMU ...]``: an FMU against its published contract, as a CI step.
+"""``vga-fmu check FMU [FMU ...]`` (its command line: :mod:`vga_fmu.cli.check`): an FMU against its
+published contract, as a CI step.
 
 Exit status: 0 when every check passed (or was skipped), 1 when one failed or
 could not be carried out (or timed out), 2 when an FMU cannot be checked at all
@@ -31,8 +32,7 @@ import sys
 import tempfile
 import time
 
-from ..checks import (EXIT_FAIL, EXIT_PASS, EXIT_UNCHECKABLE, CheckResult, exit_status, format_line,
-                      output_file_problem, summary_line, write_junit)
+from ..checks import CheckResult
 from . import load, names
 from .host import FmuFile, NotCheckable
 
@@ -322,19 +322,13 @@ def _read_events(path, pos, buf, state):
     return pos, buf
 
 
-def _child(argv) -> int:
-    import argparse
+def run_child(fmu, events, contract=None, quick=False, reference=None, only=None) -> int:
+    """The child's side of :func:`check_in_child`: check ``fmu`` against ``contract`` (default: its
+    modelName), ``only`` the planned checks named (default: all), reporting each check as a JSON line
+    appended to the file ``events``; 0 (what went wrong is in the events)."""
     from dataclasses import asdict
 
-    ap = argparse.ArgumentParser()
-    ap.add_argument("fmu")
-    ap.add_argument("--events", required=True)
-    ap.add_argument("--contract")
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--reference")
-    ap.add_argument("--only", type=json.loads, help="JSON list of the planned checks to run (default: all)")
-    a = ap.parse_args(argv)
-    with open(a.events, "a", encoding="utf-8") as ev:
+    with open(events, "a", encoding="utf-8") as ev:
         def emit(**kw):
             ev.write(json.dumps(kw, allow_nan=True) + "\n")
             ev.flush()
@@ -352,9 +346,9 @@ def _child(argv) -> int:
 
         emit(event="start", check="fmu")
         try:
-            _c, _claimed, results = check_fmu(a.fmu, a.contract, a.quick, a.reference, on_start=lambda n: emit(event="start", check=n),
+            _c, _claimed, results = check_fmu(fmu, contract, quick, reference, on_start=lambda n: emit(event="start", check=n),
                       on_result=lambda rs: emit(event="results", results=[asdict(r) for r in rs]),
-                      on_contract=contract_known, only=a.only, on_fatal=fatal)
+                      on_contract=contract_known, only=only, on_fatal=fatal)
         except NotCheckable as e:
             emit(event="uncheckable", message=str(e))
             return 0
@@ -362,91 +356,7 @@ def _child(argv) -> int:
     return 0
 
 
-def _print_fmu(path, contract, claimed, results, seconds, verbose) -> None:
-    print(f"== {path}")
-    for r in results:
-        if verbose or r.status in ("fail", "error"):
-            print(format_line(r))
-    print(f"contract {contract['modelName']} {contract['version']} ({contract['interface_hash'][:19]}); "
-          f"the FMU claims {claimed or 'no contract version'}: {summary_line(results, seconds)}")
+if __name__ == "__main__":  # the child of check_in_child: its command line is vga_fmu.cli.check's
+    from vga_fmu.cli.check import child_main
 
-
-def _cmd_check(args) -> int:
-    check_timeout, fmu_timeout = args.timeout, args.fmu_timeout
-    for name, v in (("--timeout", check_timeout), ("--fmu-timeout", fmu_timeout)):
-        if not (v > 0 and v < 1e7):
-            print(f"vga-fmu check: {name} {v:g}: give a number of seconds above 0", file=sys.stderr)
-            return EXIT_UNCHECKABLE
-    if args.junit:
-        why = output_file_problem(args.junit)
-        if why:
-            print(f"vga-fmu check: --junit {why}", file=sys.stderr)
-            return EXIT_UNCHECKABLE
-    if args.sandbox:
-        try:
-            sandbox_argv(tempfile.gettempdir())
-        except (OSError, subprocess.SubprocessError) as e:
-            print(f"vga-fmu check: {e}", file=sys.stderr)
-            return EXIT_UNCHECKABLE
-    suites, status, t_all = [], EXIT_PASS, time.perf_counter()
-    uncheckable = False
-    for path in args.fmus:
-        t0 = time.perf_counter()
-        try:
-            contract, claimed, results, seconds = check_in_child(
-                path, args.contract, args.quick, args.reference, check_timeout=check_timeout,
-                fmu_timeout=fmu_timeout, sandbox=args.sandbox)
-        except (NotCheckable, OSError, RuntimeError) as e:  # RuntimeError: no folder to extract into (SetupError)
-            r = CheckResult("fmu", "error", message=str(e), seconds=time.perf_counter() - t0)
-            print(f"== {path}")
-            print(format_line(r))
-            suites.append((str(path), [r], r.seconds))
-            uncheckable = True
-            continue
-        _print_fmu(path, contract, claimed, results, seconds, args.verbose)
-        suites.append((f"{contract['modelName']} ({path})", results, seconds))
-        status = max(status, exit_status(results))
-    every = [r for s in suites for r in s[1]]
-    seconds = time.perf_counter() - t_all
-    if len(args.fmus) > 1:
-        print(f"== all: {summary_line(every, seconds)}")
-    if args.junit:
-        try:
-            write_junit(args.junit, suites, seconds)
-        except OSError as e:
-            print(f"vga-fmu check: --junit {args.junit}: not written ({e.strerror or e})", file=sys.stderr)
-            return EXIT_UNCHECKABLE
-        print(f"wrote {args.junit}")
-    return EXIT_UNCHECKABLE if uncheckable else (EXIT_FAIL if status else EXIT_PASS)
-
-
-def add_parser(sub) -> None:
-    """Register ``vga-fmu check`` on the subparsers ``sub``."""
-    p = sub.add_parser("check", help="check FMUs against their published contract (interface and behaviour)",
-                       description="Check FMUs against their published contract, each in a process of its own "
-                                   "under time limits. Exit 0: all passed; 1: a check failed, errored or timed "
-                                   "out; 2: an FMU could not be checked at all. docs/contract.md")
-    p.add_argument("fmus", nargs="+", metavar="FMU", help="FMU files (any FMI 2.0 or 3.0 co-simulation FMU)")
-    p.add_argument("--contract", metavar="NAME", help="the contract to check against (default: the FMU's "
-                                                      "modelName)")
-    p.add_argument("--quick", action="store_true", help="interface checks only (nothing is run)")
-    p.add_argument("--junit", metavar="FILE", help="write the results as JUnit XML")
-    p.add_argument("--reference", metavar="DIR", help="also compare with the reference results in DIR "
-                                                      "(<Model>_in.csv, _ref.csv, _ref.opt)")
-    p.add_argument("-v", "--verbose", action="store_true",
-                   help="list every check (default: one line per FMU, and each failure and error in full)")
-    p.add_argument("--timeout", type=float, default=CHECK_TIMEOUT, metavar="SECONDS",
-                   help=f"time limit of each check (default {CHECK_TIMEOUT:g} s); on expiry the FMU's process "
-                        "is killed and the check reported as an error")
-    p.add_argument("--fmu-timeout", type=float, default=FMU_TIMEOUT, metavar="SECONDS",
-                   help=f"time limit of all the checks of one FMU (default {FMU_TIMEOUT:g} s)")
-    p.add_argument("--sandbox", action="store_true",
-                   help="run each FMU's checks under bubblewrap (bwrap): the file system read-only but the "
-                        "check's scratch folder, no network; for an FMU from a supplier")
-    p.set_defaults(func=_cmd_check)
-
-
-
-
-if __name__ == "__main__":
-    sys.exit(_child(sys.argv[1:]))
+    sys.exit(child_main(sys.argv[1:]))

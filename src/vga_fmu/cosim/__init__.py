@@ -16,7 +16,8 @@ One module per concern, in the manner of fmpy and libcosim:
   :mod:`.fmi3`: FMI 3.0 FMUs; :mod:`.locate`: where a run's FMUs are and which class runs each;
 * :mod:`.metrics`, :mod:`.plots`: the summary and the figures;
 * :mod:`.run`: :func:`run_scenario`, the one entry point;
-* :mod:`.cli`, :mod:`.suite`: ``vga-fmu run``, ``validate``, ``info``, ``test``, over :mod:`.clitools`.
+* :mod:`.suite`, :mod:`.clitools`: what ``vga-fmu run``, ``validate``, ``info``, ``test`` run and print
+  (their command line: :mod:`vga_fmu.cli.cosim`, :mod:`vga_fmu.cli.test`).
 
 Imports numpy, PyYAML and fmpy: not bundled into the FMUs' use.
 """

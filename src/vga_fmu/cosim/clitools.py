@@ -1,6 +1,6 @@
 """What the master's commands share (``vga-fmu run``, ``validate``, ``test``, ``sweep``, ``ssp``):
 ``--set`` pairs, SIGTERM handled like Ctrl-C, the progress line, the log, the lines of ``-v`` and the
-metrics, the run options."""
+metrics (their options: :func:`vga_fmu.cli.cosim.add_run_options`)."""
 
 from __future__ import annotations
 
@@ -215,18 +215,3 @@ def print_metrics(metrics: dict, definitions: dict, verbose: bool = False, inden
             print(f"{indent}{name:32s} {value:12.6g} {unit}", file=out)
         if verbose and d:
             print(f"{indent}    {_definition_text(d)}", file=out)
-
-
-def add_run_options(p, set_help: str = "override, e.g. drive.friction=false, simulation.stop_time=0.4 "
-                                                  "(repeatable)", plots_help: str = "write no PNG plots") -> None:
-    """The options of a command that runs scenarios: --backend, --fmu-dir, --set, --no-plots, --quiet."""
-    p.add_argument("-b", "--backend", choices=("fmu", "direct"), default="fmu",
-                   help="fmu: the FMUs through fmpy (default); direct: the same classes in-process")
-    p.add_argument("--fmu-dir", default=None, help="folder of the contract FMUs (default: ./fmus)")
-    p.add_argument("-s", "--set", action="append", metavar="KEY=VALUE", help=set_help)
-    p.add_argument("--no-plots", action="store_true", help=plots_help)
-    p.add_argument("-q", "--quiet", action="store_true",
-                   help="no progress, build or per-step code lines: only the results")
-    p.add_argument("-v", "--verbose", action="store_true",
-                   help="also each component (its FMU, GUID, rate, parameters), the connections' delays, "
-                        "the wall times and what each metric measures")

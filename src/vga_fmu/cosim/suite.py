@@ -1,4 +1,5 @@
-"""``vga-fmu test PATH...``: run many scenarios and report their expectations together, for a CI.
+"""Many scenarios run and their expectations reported together, for a CI (``vga-fmu test PATH...``,
+its command line in :mod:`vga_fmu.cli.test`).
 
 Each path is a scenario YAML file or a folder (its ``*.yaml`` and ``*.yml``
 files, not recursing, in name order). Each scenario with an ``expect``
@@ -151,46 +152,3 @@ def _print(rep: ScenarioReport, stream, verbose: bool = False) -> None:
     for r in rep.results:
         print(f"{pad}{joules_text(format_line(r))}", file=stream)
     stream.flush()
-
-
-def cmd_test(args) -> int:
-    from .clitools import interruptible, parse_sets
-    from .problems import ScenarioError
-
-    try:
-        overrides = parse_sets(args.set, "vga-fmu test")
-    except ScenarioError as e:
-        print(e, file=sys.stderr)
-        return EXIT_UNCHECKABLE
-    return interruptible("test", lambda: _test(args, overrides))
-
-
-def _test(args, overrides) -> int:
-    from ..checks import output_file_problem, write_junit
-
-    why = output_file_problem(args.junit) if args.junit else None
-    if why:  # refused before any scenario runs, not after (a folder or a device is never replaced)
-        print(f"vga-fmu test: {why}", file=sys.stderr)
-        return EXIT_UNCHECKABLE
-    reports, status = run_all(args.paths, backend=args.backend, overrides=overrides, out=args.out,
-                              fmu_dir=args.fmu_dir, plots=not args.no_plots and args.out is not None,
-                              quiet=args.quiet, verbose=args.verbose)
-    if args.junit:
-        print(f"wrote {write_junit(args.junit, [(rep.name, rep.results) for rep in reports])}")
-    return status
-
-
-def add_parser(sub) -> None:
-    """Add ``test`` to the ``vga-fmu`` subcommands."""
-    from .clitools import add_run_options
-
-    t = sub.add_parser("test", help="run scenarios (files or folders) and check their expect: sections",
-                       description="Run each scenario with an expect: section and report every expectation "
-                                   "(exit 0 all held, 1 one failed, 2 a scenario could not be read).")
-    t.add_argument("paths", nargs="+", metavar="PATH", help="scenario YAML files or folders of them")
-    t.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (one testsuite per scenario)")
-    t.add_argument("-o", "--out", metavar="DIR",
-                   help="also write each scenario's results to DIR/<file name>/ (default: write none)")
-    add_run_options(t, set_help="override applied to every scenario, e.g. simulation.stop_time=0.4 "
-                                "(repeatable)", plots_help="with --out: write no PNG plots")
-    t.set_defaults(func=cmd_test)

@@ -16,14 +16,12 @@ The other pages' tables of FMUs, variables and ranges come from the same data th
 
 from __future__ import annotations
 
-import argparse
 import ast
 import importlib.util
 import inspect
 import sys
 from pathlib import Path
 
-from ..files import write_text_atomic
 from .models import FMU_MODULES
 
 #: the catalogue in a source checkout (src/vga_fmu/fmi/catalogue.py -> docs/fmus.md)
@@ -273,27 +271,7 @@ def render() -> str:
     return "\n".join(lines).rstrip("\n") + "\n"
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m vga_fmu.fmi.catalogue", description=__doc__.splitlines()[0])
-    g = ap.add_mutually_exclusive_group()
-    g.add_argument("--write", action="store_true", help="write the catalogue file")
-    g.add_argument("--check", action="store_true", help="exit 1 if the catalogue file is stale")
-    ap.add_argument("--path", type=Path, default=DEFAULT_PATH, help="the catalogue file (default: docs/fmus.md)")
-    args = ap.parse_args(argv)
-    text = render()
-    if args.write:
-        print(f"wrote {write_text_atomic(args.path, text)}")  # whole or not at all
-        return 0
-    if args.check:
-        current = args.path.read_text(encoding="utf-8") if args.path.is_file() else None
-        if current != text:
-            print(f"{args.path} is stale: run python -m vga_fmu.docgen --write", file=sys.stderr)
-            return 1
-        print(f"{args.path} is up to date")
-        return 0
-    sys.stdout.write(text)
-    return 0
+if __name__ == "__main__":  # pragma: no cover - its command line: vga_fmu.cli.catalogue
+    from vga_fmu.cli.catalogue import main
 
-
-if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

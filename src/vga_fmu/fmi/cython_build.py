@@ -301,19 +301,7 @@ def install(files, dest: Path) -> None:
         os.replace(tmp, dest / f.name)
 
 
-def main(argv=None) -> int:
-    import argparse
+if __name__ == "__main__":  # its command line: vga_fmu.cli.cython_build
+    from vga_fmu.cli.cython_build import main
 
-    ap = argparse.ArgumentParser(description="Compile the per-step modules (for every CPython of the machine)")
-    ap.add_argument("--prepare", action="store_true",
-                    help="first make a build venv with Cython for each other CPython 3.10-3.13 found")
-    args = ap.parse_args(argv)
-    if args.prepare:
-        prepare()
-    files, note = compiled_files()
-    print(note)
-    return 0 if files else 1
-
-
-if __name__ == "__main__":
     sys.exit(main())

@@ -360,29 +360,3 @@ def no_python_command(argv: list[str]) -> list[str]:
           "|| { echo \"a Python is still visible: $p\" >&2; exit 97; }; done\n" \
         + 'exec env -i "$@"\n'
     return ["unshare", "-m", "sh", "-c", script, "sh", *argv]
-
-
-def main(argv=None) -> int:
-    """``vga-fmu build --standalone``: build, then validate with fmpy; 1 on a problem, 2 if it cannot build."""
-    import argparse
-
-    ap = argparse.ArgumentParser(description="Build standalone vga-fmu FMUs (own Python runtime)")
-    ap.add_argument("names", nargs="*")
-    ap.add_argument("-o", "--out", default=None,
-                    help="output folder, the FMUs written into it (default: fmus/standalone, with --fmi 3: "
-                         "fmus/fmi3/standalone)")
-    ap.add_argument("--fmi", choices=("2", "3"), default="2")
-    ap.add_argument("-f", "--force", action="store_true", help="rebuild the ordinary FMUs too")
-    ap.add_argument("-v", "--verbose", action="store_true",
-                    help="also each FMU's size, SHA-256, FMI version, per-step code and validation problems")
-    args = ap.parse_args(argv)
-    ordinary = Path("fmus") / "fmi3" if args.fmi == "3" else Path("fmus")  # the ordinary builds they come from
-    out = Path(args.out) if args.out is not None else default_out(ordinary)
-    try:
-        paths = build_all(out, args.names or None, args.force, ordinary_dir=ordinary, fmi=args.fmi)
-    except (StandaloneError, ValueError) as e:
-        print(f"vga-fmu build --standalone: {e}", file=sys.stderr)
-        return 2
-    from .build import validate_built
-
-    return validate_built(paths, args.verbose, "standalone FMU(s)")

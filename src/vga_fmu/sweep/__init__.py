@@ -14,7 +14,7 @@ The package, one module per concern:
 * :mod:`.executors`: local worker processes or a Dask distributed cluster;
 * :mod:`.plot`: ``sweep.png``;
 * :mod:`.points`: the package's own point functions;
-* :mod:`.cli`: ``vga-fmu sweep``.
+* its command line, ``vga-fmu sweep``: :mod:`vga_fmu.cli.sweep`.
 
 Every name below is importable from ``vga_fmu.sweep`` as before the split, and
 the point functions keep their names ``vga_fmu.sweep:scenario_point`` and
@@ -23,7 +23,6 @@ the point functions keep their names ``vga_fmu.sweep:scenario_point`` and
 
 from .cache import (CACHE_VERSION, MARKER, NONFINITE, FolderLock, OutputError, check_out_dir, code_digest,
                     encode_metrics, marker_sweep, point_key, read_entry, scenario_digest)
-from .cli import add_parser, main
 from .engine import Progress, SweepResult, read_table, run, table
 from .executors import WATCHDOG_PERIOD, default_workers, end_with_parent
 from .plot import plot
@@ -34,7 +33,7 @@ __all__ = [
     "CACHE_VERSION", "DEFAULT_POINT", "MARKER", "NONFINITE", "OWN_POINTS", "WATCHDOG_PERIOD",
     "FolderLock", "encode_metrics", "marker_sweep", "read_entry",
     "OutputError", "Progress", "Sweep", "SweepError", "SweepResult",
-    "add_parser", "check_out_dir", "code_digest", "default_workers", "end_with_parent", "from_dict",
-    "kinematics_point", "load", "main", "plot", "point_key", "read_table", "resolve_point", "run",
+    "check_out_dir", "code_digest", "default_workers", "end_with_parent", "from_dict",
+    "kinematics_point", "load", "plot", "point_key", "read_table", "resolve_point", "run",
     "scenario_digest", "scenario_point", "table", "ROAD_KEYS", "road_point", "ride_point", "road_scenario",
 ]

@@ -697,21 +697,7 @@ def write_frontier_figure(frontier_csv, map_csv, out_dir) -> Path:
     return out_dir / "full_car_frontier.csv"
 
 
-def _main(argv=None) -> int:
-    import argparse
-    import json
+if __name__ == "__main__":  # its command line: vga_fmu.cli.ride_design
+    from vga_fmu.cli.ride_design import main
 
-    ap = argparse.ArgumentParser(description="The model-based ride design (weights and predictions) for the "
-                                             "default car")
-    ap.add_argument("--f-act", type=float, default=200.0, help="actuator force bandwidth [Hz]")
-    ap.add_argument("--rho", type=float, default=0.01, help="force weight")
-    ap.add_argument("--speed-kmh", type=float, default=80.0)
-    a = ap.parse_args(argv)
-    d = design(f_act=a.f_act, rho=a.rho, speed_kmh=a.speed_kmh)
-    print(json.dumps({"w_s": d.w_s, "w_t": d.w_t, "projection_residual": d.projection_residual,
-                      "predicted": {str(k): v for k, v in d.predicted.items()}}, indent=1))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(_main())
+    raise SystemExit(main())

@@ -1,4 +1,4 @@
-"""The master's commands of ``vga-fmu``: ``run``, ``validate``, ``info`` (added by vga_fmu.cli).
+"""The master's commands of ``vga-fmu``: ``run``, ``validate``, ``info``, over :mod:`vga_fmu.cosim`.
 
 Exit codes: 0 done (every expectation of the ``expect`` section held), 1 the
 run failed (a component refused a call, the results could not be written) or
@@ -13,8 +13,7 @@ import sys
 from pathlib import Path
 
 
-from .clitools import (Progress, Terminated, add_run_options, interruptible, log_once,  # noqa: F401 - here too
-                       on_signals, on_sigterm, parse_sets, print_metrics, rtf_text, verbose_lines)
+from ..cosim.clitools import Progress, interruptible, log_once, parse_sets, print_metrics, rtf_text, verbose_lines
 
 
 def cmd_run(args) -> int:
@@ -22,8 +21,8 @@ def cmd_run(args) -> int:
 
 
 def _run(args) -> int:
-    from . import CosimError, ScenarioError, load_scenario, run_scenario
-    from .outdir import OutputError, check_out_dir
+    from ..cosim import CosimError, ScenarioError, load_scenario, run_scenario
+    from ..cosim.outdir import OutputError, check_out_dir
 
     try:
         overrides = parse_sets(args.set, args.scenario)
@@ -85,7 +84,7 @@ def _report_expectations(results) -> int:
 
 def cmd_validate(args) -> int:
     """Check each scenario under ``args.scenarios`` (files, folders of them); exit 2 if any is refused."""
-    from .suite import collect
+    from ..cosim.suite import collect
 
     files, bad = collect(args.scenarios)
     for rep in bad:
@@ -98,8 +97,8 @@ def cmd_validate(args) -> int:
 
 
 def _validate_one(path: str, args) -> int:
-    from . import ScenarioError, load_scenario
-    from .algorithm import connection_delays, order_components
+    from ..cosim import ScenarioError, load_scenario
+    from ..cosim.algorithm import connection_delays, order_components
 
     try:
         sc = load_scenario(path, overrides=parse_sets(args.set, path), backend=args.backend)
@@ -123,7 +122,7 @@ def _validate_one(path: str, args) -> int:
 
 
 def cmd_info(args) -> int:
-    from . import interface as itf
+    from ..cosim import interface as itf
 
     ref = args.fmu
     source = ref
@@ -214,3 +213,18 @@ def add_parser(sub) -> None:
     i.add_argument("fmu", help="path to an .fmu, or a contract name such as VgaDrive")
     i.add_argument("--fmu-dir", default=None, help="folder of the contract FMUs (default: ./fmus)")
     i.set_defaults(func=cmd_info)
+
+
+def add_run_options(p, set_help: str = "override, e.g. drive.friction=false, simulation.stop_time=0.4 "
+                                                  "(repeatable)", plots_help: str = "write no PNG plots") -> None:
+    """The options of a command that runs scenarios: --backend, --fmu-dir, --set, --no-plots, --quiet."""
+    p.add_argument("-b", "--backend", choices=("fmu", "direct"), default="fmu",
+                   help="fmu: the FMUs through fmpy (default); direct: the same classes in-process")
+    p.add_argument("--fmu-dir", default=None, help="folder of the contract FMUs (default: ./fmus)")
+    p.add_argument("-s", "--set", action="append", metavar="KEY=VALUE", help=set_help)
+    p.add_argument("--no-plots", action="store_true", help=plots_help)
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress, build or per-step code lines: only the results")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="also each component (its FMU, GUID, rate, parameters), the connections' delays, "
+                        "the wall times and what each metric measures")

@@ -1,16 +1,16 @@
-"""``vga-fmu sweep``: the command line of the sweep engine."""
+"""``vga-fmu sweep``: the command line of the sweep engine (:mod:`vga_fmu.sweep`)."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from .cache import OutputError, check_out_dir
-from .engine import run
-from .spec import SweepError, load
+from ..sweep.cache import OutputError, check_out_dir
+from ..sweep.engine import run
+from ..sweep.spec import SweepError, load
 
 
-def main(args) -> int:
+def cmd_sweep(args) -> int:
     """``vga-fmu sweep SWEEP.yaml [--out DIR] [--workers N] [--dask ADDRESS] [--allow-import]``."""
     from ..cosim.clitools import Terminated, on_signals
 
@@ -19,7 +19,7 @@ def main(args) -> int:
     # in the background, where only an explicit kill -INT reaches it)
     restore = on_signals()
     try:
-        return _main(args)
+        return _sweep(args)
     except KeyboardInterrupt as e:
         out = getattr(args, "_out", None)
         n = len(list((out / "cache").glob("*.json"))) if out is not None else 0
@@ -31,7 +31,7 @@ def main(args) -> int:
         restore()
 
 
-def _main(args) -> int:
+def _sweep(args) -> int:
     try:
         sweep = load(args.sweep, allow_import=getattr(args, "allow_import", False))
     except SweepError as e:
@@ -39,7 +39,7 @@ def _main(args) -> int:
             print(p, file=sys.stderr)
         return 2
     if args.dask is not None:
-        from .executors import DaskAddressError, check_dask_address
+        from ..sweep.executors import DaskAddressError, check_dask_address
 
         try:
             check_dask_address(args.dask)
@@ -88,4 +88,4 @@ def add_parser(sub) -> None:
                         "that module's code: only for sweep files you trust)")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no progress bar: only the table's and the plot's lines and the points that failed")
-    s.set_defaults(func=main)
+    s.set_defaults(func=cmd_sweep)
