@@ -271,7 +271,7 @@ def test_output_folder_with_foreign_files_is_refused(tmp_path):
 
 
 def _cli(argv):
-    from vga_fmu.cosim.cli import add_parser
+    from vga_fmu.cli.cosim import add_parser
 
     ap = argparse.ArgumentParser(prog="vga-fmu")
     add_parser(ap.add_subparsers(dest="command", required=True))

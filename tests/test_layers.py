@@ -103,6 +103,77 @@ def test_the_reader_finds_circles_up_imports_and_private_names(tmp_path):
         "vga_fmu.low._other", "vga_fmu.low._secret", "vga_fmu.pkg._hidden_module", "vga_fmu.pkg._own"]
 
 
+def test_no_command_line_below_the_cli_layer():
+    found = L.command_line_outside()
+    assert found == [], "argparse or add_parser outside the cli layer (move it into vga_fmu.cli):\n" + \
+        "\n".join(found)
+
+
+def test_the_reader_finds_command_line_code_below_the_top_layer(tmp_path):
+    src = _package(tmp_path, {
+        "__init__.py": "",
+        "lib.py": """\
+            def main(argv=None):
+                import argparse as ap  # inside a function: still found
+                return ap
+
+            def add_parser(sub):
+                return sub
+            """,
+        "other.py": "from argparse import ArgumentParser\n",
+        "plain.py": "import sys\n\n\ndef parse(argv):\n    return argv\n",
+        "cli/__init__.py": "import argparse\n\n\ndef add_parser(sub):\n    return sub\n",
+    })
+    layers = (("low", "", ("vga_fmu", "vga_fmu.lib", "vga_fmu.other", "vga_fmu.plain")),
+              ("cli", "", ("vga_fmu.cli",)))
+    assert L.command_line_outside(src, layers) == ["vga_fmu.lib, line 2: import argparse",
+                                                   "vga_fmu.lib, line 5: def add_parser",
+                                                   "vga_fmu.other, line 1: from argparse import"]
+    assert L.command_line_outside(src, layers[:1] + (("cli", "", ("vga_fmu.cli", "vga_fmu.lib", "vga_fmu.other")),)) \
+        == []
+
+
+def test_a_main_guard_is_an_entry_point_not_a_dependency(tmp_path):
+    """What a module's ``if __name__ == "__main__":`` block imports (its command line, above it) is
+    neither an import up nor a circle; the same import outside the block is both; a guard's import of
+    a module that does not exist is still found."""
+    guard = """\
+        def run():
+            return 0
+
+
+        if __name__ == "__main__":
+            from vga_fmu.cli import main{}
+
+            main()
+        """
+    files = {"__init__.py": "", "cli.py": "from .lib import run\n\n\ndef main():\n    return run()\n",
+             "lib.py": guard.format(""), "gone.py": guard.format("\n            from .moved import x")}
+    layers = (("low", "", ("vga_fmu", "vga_fmu.lib", "vga_fmu.gone")), ("cli", "", ("vga_fmu.cli",)))
+    edges, _ = L.import_graph(_package(tmp_path / "a", files))
+    assert edges["vga_fmu.lib"] == {} and L.up_imports(edges, layers) == [] and L.cycles(edges) == []
+    entry = L.entry_imports(_package(tmp_path / "a", files))
+    assert entry["vga_fmu.lib"] == {"vga_fmu.cli": [6]} and entry["vga_fmu.cli"] == {}
+    assert L.unknown_imports(entry) == ["vga_fmu.gone -> vga_fmu.moved, line 7"]
+    # the same import at module level, or in a guard that is not the module's (inside a function), counts
+    for text in ("from vga_fmu.cli import main\n",
+                 "def f():\n    if __name__ == '__main__':\n        from vga_fmu.cli import main\n"):
+        edges, _ = L.import_graph(_package(tmp_path / str(len(text)), {**files, "lib.py": text}))
+        assert L.up_imports(edges, layers) != [] and L.cycles(edges) == [["vga_fmu.cli", "vga_fmu.lib",
+                                                                         "vga_fmu.cli"]]
+
+
+def test_every_entry_point_import_names_a_module_that_exists():
+    found = L.unknown_imports(L.entry_imports())
+    assert found == [], "entry points importing vga_fmu modules that do not exist:\n" + "\n".join(found)
+    # the python -m entries of the library go to their command line in vga_fmu.cli
+    entry = L.entry_imports()
+    for mod in ("vga_fmu.docgen", "vga_fmu.fmi.catalogue", "vga_fmu.fmi.cython_build", "vga_fmu.contract",
+                "vga_fmu.contract.cli", "vga_fmu.vehicle.ride_design", "vga_fmu.analysis.fullcar_tables",
+                "vga_fmu.analysis.fullcar_runs"):
+        assert any(t.startswith("vga_fmu.cli.") for t in entry[mod]), mod
+
+
 def test_a_module_in_two_layers_is_refused():
     with pytest.raises(ValueError, match="vga_fmu.x is in two layers: a and b"):
         L.layer_of((("a", "", ("vga_fmu.x",)), ("b", "", ("vga_fmu.x",))))

@@ -14,6 +14,10 @@ point, not part of the module: what it imports (the module's command line in
 an import up nor a circle; it must still name modules that exist
 (:func:`entry_imports`).
 
+The command line is the top layer's alone: no module below it imports
+:mod:`argparse` or defines an ``add_parser`` (:func:`command_line_outside`); the
+library's functions take explicit parameters, never a parsed ``args``.
+
 A new module gets its line here, in the lowest layer whose modules it needs.
 Standard library only (read by the test and by nothing else in the package).
 """
@@ -285,6 +289,26 @@ def unknown_imports(edges: dict[str, dict[str, list[int]]]) -> list[str]:
             for target, lines in sorted(edges[mod].items()) if target not in edges]
 
 
+def command_line_outside(source: Path = SOURCE, layers=LAYERS) -> list[str]:
+    """Each import of argparse, and each function ``add_parser``, in a module not in the top layer
+    (the command line), as ``"module, line N: what"``; a module in no layer counts as outside."""
+    top = set(layers[-1][2])
+    out = []
+    for mod, path in modules(source).items():
+        if mod in top:
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import) and any(a.name.split(".")[0] == "argparse" for a in node.names):
+                out.append(f"{mod}, line {node.lineno}: import argparse")
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").split(".")[0] \
+                    == "argparse":
+                out.append(f"{mod}, line {node.lineno}: from argparse import")
+            elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name == "add_parser":
+                out.append(f"{mod}, line {node.lineno}: def add_parser")
+    return sorted(out)
+
+
 def up_imports(edges: dict[str, dict[str, list[int]]], layers=LAYERS) -> list[str]:
     """Each import of a module in a higher layer, as ``"a (layer) -> b (layer), line N"``."""
     layer = layer_of(layers)
@@ -309,6 +333,7 @@ def main() -> int:
         "import circles": [" -> ".join(c) for c in cycles(edges)],
         "imports up the layers": up_imports(edges),
         "private names of other modules": [f"{m}, line {n}: {name}" for m, n, name in sorted(private)],
+        "command-line code below the cli layer": command_line_outside(),
     }
     for what, items in found.items():
         print(f"{what}: {len(items)}")

@@ -6,7 +6,8 @@ holding its argparse and turning the parsed arguments into calls of the library'
 :mod:`.check`, :mod:`.sweep`, :mod:`.paper`, :mod:`.ssp` (``export-ssp``), :mod:`.hostenv`
 (``host-env``), :mod:`.reference` (``reference``, ``compare``), :mod:`.report`; the developer entries
 :mod:`.contract`, :mod:`.docgen`, :mod:`.catalogue`, :mod:`.cython_build`, :mod:`.ride_design`,
-:mod:`.fullcar`. No module outside this package imports argparse (tests/test_cli_package.py).
+:mod:`.fullcar`. No module below this layer imports argparse or defines an ``add_parser``
+(vga_fmu._layers, tests/test_layers.py).
 """
 
 from __future__ import annotations
