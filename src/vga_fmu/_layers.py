@@ -76,7 +76,8 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     )),
     ("applications", "uses of the master: contract checks and hosts, sweeps, SSP, references, the docs' "
                      "generated tables", (
-        "vga_fmu.contract.host", "vga_fmu.contract.behaviour", "vga_fmu.contract.cli", "vga_fmu.hostenv", "vga_fmu.reference", "vga_fmu.ssp",
+        "vga_fmu.contract.host", "vga_fmu.contract.behaviour", "vga_fmu.contract.cli", "vga_fmu.hostenv",
+        "vga_fmu.reference", "vga_fmu.ssp",
         "vga_fmu.sweep", "vga_fmu.sweep.spec", "vga_fmu.sweep.cache", "vga_fmu.sweep.executors",
         "vga_fmu.sweep.ship", "vga_fmu.sweep.plot", "vga_fmu.sweep.points", "vga_fmu.sweep.engine",
         "vga_fmu.sweep.report", "vga_fmu.docgen",

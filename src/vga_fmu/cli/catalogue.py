@@ -15,7 +15,8 @@ def main(argv=None) -> int:
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--write", action="store_true", help="write the catalogue file")
     g.add_argument("--check", action="store_true", help="exit 1 if the catalogue file is stale")
-    ap.add_argument("--path", type=Path, default=catalogue.DEFAULT_PATH, help="the catalogue file (default: docs/fmus.md)")
+    ap.add_argument("--path", type=Path, default=catalogue.DEFAULT_PATH,
+                    help="the catalogue file (default: docs/fmus.md)")
     args = ap.parse_args(argv)
     text = catalogue.render()
     if args.write:

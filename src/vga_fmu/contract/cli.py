@@ -346,9 +346,11 @@ def run_child(fmu, events, contract=None, quick=False, reference=None, only=None
 
         emit(event="start", check="fmu")
         try:
-            _c, _claimed, results = check_fmu(fmu, contract, quick, reference, on_start=lambda n: emit(event="start", check=n),
-                      on_result=lambda rs: emit(event="results", results=[asdict(r) for r in rs]),
-                      on_contract=contract_known, only=only, on_fatal=fatal)
+            _c, _claimed, results = check_fmu(fmu, contract, quick, reference,
+                                              on_start=lambda n: emit(event="start", check=n),
+                                              on_result=lambda rs: emit(event="results",
+                                                                        results=[asdict(r) for r in rs]),
+                                              on_contract=contract_known, only=only, on_fatal=fatal)
         except NotCheckable as e:
             emit(event="uncheckable", message=str(e))
             return 0
