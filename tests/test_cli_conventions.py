@@ -27,6 +27,24 @@ def test_python_dash_m_is_the_console_script(tmp_path):
     assert h.returncode == 0 and h.stdout.startswith("usage: python -m vga_fmu validate")
 
 
+#: the documented ``python -m`` entries (README.md, docs/, CONTRIBUTING.md, .ci/run): each an
+#: ``if __name__ == "__main__":`` block (or a __main__.py) calling its module of vga_fmu.cli
+ENTRIES = ("vga_fmu", "vga_fmu.cli", "vga_fmu.contract", "vga_fmu.docgen", "vga_fmu.fmi.catalogue",
+           "vga_fmu.fmi.cython_build", "vga_fmu.vehicle.ride_design", "vga_fmu.analysis.fullcar_tables",
+           "vga_fmu.analysis.fullcar_runs", "vga_fmu.contract.cli")
+
+
+@pytest.mark.unit
+def test_every_python_dash_m_entry_reaches_its_command_line(tmp_path):
+    """Each entry, in a fresh process in another folder, prints its argparse help and exits 0."""
+    procs = {m: subprocess.Popen([sys.executable, "-m", m, "--help"], cwd=tmp_path, stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, text=True) for m in ENTRIES}
+    for m, p in procs.items():
+        out, err = p.communicate(timeout=120)
+        assert p.returncode == 0 and out.startswith("usage: ") and "--help" in out, (m, err[-2000:])
+    assert list(tmp_path.iterdir()) == []  # --help writes nothing
+
+
 def _subparsers(ap):
     for a in ap._actions:
         if isinstance(a, argparse._SubParsersAction):

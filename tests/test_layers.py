@@ -168,7 +168,8 @@ def test_every_entry_point_import_names_a_module_that_exists():
     assert found == [], "entry points importing vga_fmu modules that do not exist:\n" + "\n".join(found)
     # the python -m entries of the library go to their command line in vga_fmu.cli
     entry = L.entry_imports()
-    for mod in ("vga_fmu.docgen", "vga_fmu.fmi.catalogue", "vga_fmu.fmi.cython_build", "vga_fmu.contract",
+    for mod in ("vga_fmu.docgen", "vga_fmu.sweep.report", "vga_fmu.fmi.catalogue", "vga_fmu.fmi.cython_build",
+                "vga_fmu.contract",
                 "vga_fmu.contract.cli", "vga_fmu.vehicle.ride_design", "vga_fmu.analysis.fullcar_tables",
                 "vga_fmu.analysis.fullcar_runs"):
         assert any(t.startswith("vga_fmu.cli.") for t in entry[mod]), mod

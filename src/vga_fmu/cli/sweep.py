@@ -1,10 +1,12 @@
-"""``vga-fmu sweep``: the command line of the sweep engine (:mod:`vga_fmu.sweep`)."""
+"""``vga-fmu sweep``: the command line of the sweep engine (:mod:`vga_fmu.sweep`), and
+``python -m vga_fmu.sweep.report`` (:mod:`vga_fmu.sweep.report`)."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
+from ..sweep import report as map_report
 from ..sweep.cache import OutputError, check_out_dir
 from ..sweep.engine import run
 from ..sweep.spec import SweepError, load
@@ -89,3 +91,14 @@ def add_parser(sub) -> None:
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no progress bar: only the table's and the plot's lines and the points that failed")
     s.set_defaults(func=cmd_sweep)
+
+
+def report_main(argv=None) -> int:
+    """``python -m vga_fmu.sweep.report SWEEP_CSV [SWEEP_YAML]``: the map's Markdown table on stdout."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not 1 <= len(argv) <= 2:
+        print("usage: python -m vga_fmu.sweep.report SWEEP_CSV [SWEEP_YAML]", file=sys.stderr)
+        return 2
+    sweep_file = argv[1] if len(argv) > 1 else map_report.ROOT / "sweeps" / "full_car_map.yaml"
+    sys.stdout.write(map_report.map_table(argv[0], sweep_file))
+    return 0

@@ -11,10 +11,12 @@ sweep file's power metrics (the ones it anchors as ``&vga_power``, ``&em_power``
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from ..files import read_csv
+
+#: the checkout (its sweeps/ folder holds the map's sweep file)
+ROOT = Path(__file__).resolve().parents[3]
 
 CARS = (("passive", "passive"), ("VGA", "active"), ("EM", "em"))
 CORNERS = ("FL", "FR", "RL", "RR")
@@ -69,15 +71,7 @@ def map_table(csv_path, sweep_file) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if not 1 <= len(argv) <= 2:
-        print("usage: python -m vga_fmu.sweep.report SWEEP_CSV [SWEEP_YAML]", file=sys.stderr)
-        return 2
-    sweep_file = argv[1] if len(argv) > 1 else Path(__file__).resolve().parents[3] / "sweeps" / "full_car_map.yaml"
-    sys.stdout.write(map_table(argv[0], sweep_file))
-    return 0
+if __name__ == "__main__":  # its command line: vga_fmu.cli.sweep
+    from vga_fmu.cli.sweep import report_main
 
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(report_main())
