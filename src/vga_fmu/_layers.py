@@ -176,17 +176,16 @@ def _read(source: Path):
         is_package = path.name == "__init__.py"
         bound: dict[str, str] = {}  # local name -> vga_fmu module it is bound to
         guarded = {id(n) for top in tree.body if _main_guard(top) for n in ast.walk(top)}
-        node = None
 
-        def add(target: str, line: int) -> None:
-            if target != mod:
-                (entry if id(node) in guarded else edges)[mod].setdefault(target, []).append(line)
+        def add(target: str, node: ast.stmt) -> None:
+            if target != mod:  # a main guard's import is the entry point's, not the module's
+                (entry if id(node) in guarded else edges)[mod].setdefault(target, []).append(node.lineno)
 
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
                 for a in node.names:
                     if a.name == PACKAGE or a.name.startswith(PACKAGE + "."):
-                        add(a.name, node.lineno)
+                        add(a.name, node)
                         if a.asname:
                             bound[a.asname] = a.name
                         else:
@@ -198,12 +197,12 @@ def _read(source: Path):
                 for a in node.names:
                     sub = f"{base}.{a.name}"
                     if sub in mods:
-                        add(sub, node.lineno)
+                        add(sub, node)
                         bound[a.asname or a.name] = sub
                         if _private(a.name):
                             private.append((mod, node.lineno, sub))
                     else:
-                        add(base, node.lineno)
+                        add(base, node)
                         if _private(a.name) and base != mod:
                             private.append((mod, node.lineno, f"{base}.{a.name}"))
         for node in ast.walk(tree):
