@@ -54,10 +54,10 @@ def test_a_changed_source_still_makes_an_fmi3_build_stale(tmp_path):
     """The FMI 3.0 staleness compares the bundle with the sources as that build stages them: target.py with
     FMI_VERSION = 3 matches (and is what makes the FMI 2.0 staging differ), any other difference (a
     bundled source that is not the package's, with a new mtime: an edit kept by ``cp -p``) is stale."""
-    from vga_fmu.fmi import build, build3
+    from vga_fmu.fmi import build
 
     path = build.build_all(tmp_path, ["VgaKinematics"], progress=lambda _m: None, fmi=3)[0]
-    assert not build.is_stale(path, fmi=3) and not build3.is_stale(path)  # the former name too
+    assert not build.is_stale(path, fmi=3)
     assert build.bundle_differs(path, build.fmi_target(2).staged_bytes)  # FMI_VERSION = 3 in its target.py
     assert build.is_stale(path, fmi=2)
     edited = tmp_path / "edited" / path.name

@@ -60,7 +60,7 @@ LAYERS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     )),
     ("build", "the FMI 2.0 and 3.0 builders, model descriptions, documentation, Cython, standalone", (
         "vga_fmu.fmi.cython_build", "vga_fmu.fmi.modeldesc", "vga_fmu.fmi.fmudoc",
-        "vga_fmu.fmi.build", "vga_fmu.fmi.build3", "vga_fmu.fmi.standalone",
+        "vga_fmu.fmi.build", "vga_fmu.fmi.standalone",
         "vga_fmu.fmi.catalogue",
     )),
     ("cosim", "the co-simulation master", (

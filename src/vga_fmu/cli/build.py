@@ -1,5 +1,5 @@
 """``vga-fmu build`` (and build_fmus.py): build the FMUs, FMI 2.0 (:mod:`vga_fmu.fmi.build`) or FMI 3.0
-(:mod:`vga_fmu.fmi.build3`), ordinary or standalone (:mod:`vga_fmu.fmi.standalone`), then validate
+(the same builder, :func:`vga_fmu.fmi.build.build_all` with ``fmi=3``), ordinary or standalone (:mod:`vga_fmu.fmi.standalone`), then validate
 them with fmpy."""
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def main(argv=None) -> int:
     ap.add_argument("-f", "--force", action="store_true", help="rebuild even if up to date")
     ap.add_argument("--no-validate", action="store_true", help="skip fmpy validation")
     ap.add_argument("--fmi", choices=("2", "3"), default="2",
-                    help="FMI version: 2 (default) or 3 (FMI 3.0 from the same definitions; vga_fmu.fmi.build3)")
+                    help="FMI version: 2 (default) or 3 (FMI 3.0 from the same definitions)")
     ap.add_argument("-q", "--quiet", action="store_true", help="print only problems and the last line")
     ap.add_argument("-v", "--verbose", action="store_true",
                     help="also each FMU's size, SHA-256, FMI version, per-step code and validation problems")
@@ -62,10 +62,10 @@ def main(argv=None) -> int:
         return 2
     say = (lambda _msg: None) if args.quiet else print
     if args.fmi == "3":
-        from ..fmi.build3 import build_all as build_all3, default_out
+        from ..fmi.build import default_out
 
-        paths = build_all3(args.out if args.out is not None else default_out(), args.names or None, args.force,
-                           progress=say)
+        paths = build_all(args.out if args.out is not None else default_out(3), args.names or None, args.force,
+                          progress=say, fmi=3)
     else:
         paths = build_all(args.out if args.out is not None else DEFAULT_OUT, args.names or None, args.force,
                           progress=say)

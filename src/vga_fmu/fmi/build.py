@@ -219,7 +219,7 @@ def bundle() -> list[Path]:
 #: of re-executing it per instance, so each new instance points the private package at its own extraction.
 LOADER_FMI3 = '''
 
-# --- FMI 3.0 (pythonfmu3; appended by vga_fmu.fmi.build3) -----------------------
+# --- FMI 3.0 (pythonfmu3; appended by the FMI 3.0 build) -----------------------
 # pythonfmu3's binary takes the class of the first class statement in this file that names
 # Fmi3Slave among its bases (a text search), and imports this file once per process; every instance after the first points the private
 # package at its own extraction (what a re-execution of this file does above).

@@ -286,9 +286,8 @@ def build_all(out_dir, names=None, force: bool = False, progress=print, ordinary
         raise ValueError(f"unknown FMU name(s): {', '.join(unknown)}; known: {', '.join(_build.FMU_MODULES)}")
     quiet = lambda *_: None  # noqa: E731
     if fmi == "3":
-        from . import build3
-
-        ordinary = dict(zip(_build.FMU_MODULES, build3.build_all(ordinary_dir, None, force=force, progress=quiet)))
+        ordinary = dict(zip(_build.FMU_MODULES, _build.build_all(ordinary_dir, None, force=force, progress=quiet,
+                                                                 fmi=3)))
         traced = _build.build_all(ordinary_dir.parent, None, force=force, progress=quiet) + list(ordinary.values())
     else:
         ordinary = dict(zip(_build.FMU_MODULES, _build.build_all(ordinary_dir, None, force=force, progress=quiet)))

@@ -4,7 +4,7 @@ The twelve FMU definitions (:mod:`vga_fmu.fmi.models`) and their shared base
 :class:`vga_fmu.fmi.slave.VgaSlave` import their FMI layer from here only. In the
 source tree, and in every FMI 2.0 build, :data:`FMI_VERSION` is 2 and the layer is
 pythonfmu 0.7 (``fmi2SetReal`` calls ``set_real``). The FMI 3.0 build
-(:mod:`vga_fmu.fmi.build3`) bundles the same sources with this one line set to 3,
+(:mod:`vga_fmu.fmi.build`, ``fmi=3``) bundles the same sources with this one line set to 3,
 and the layer is pythonfmu3 (``fmi3SetFloat64`` calls ``set_float64``, an alias of
 ``set_real`` in ``VgaSlave``); so the variable list, the checks and the physics
 exist once. The two bundles differ in this file only, hence have different build
@@ -17,7 +17,7 @@ members used here (``input``, ``parameter``, ``output``; ``continuous``, ``fixed
 ``tunable``; ``ok``, ``warning``, ``error``) have the same names and codes in both.
 """
 
-#: 2 or 3; the FMI 3.0 build writes 3 here in its staged copy (vga_fmu.fmi.build3.stage_target)
+#: 2 or 3; the FMI 3.0 build writes 3 here in its staged copy (vga_fmu.fmi.build.FmiTarget.stage)
 FMI_VERSION = 2
 
 if FMI_VERSION == 3:

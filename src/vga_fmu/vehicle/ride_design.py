@@ -594,7 +594,7 @@ def seat_response(p: FullCarParameters, laws: dict, speed_kmh: float = 80.0, n_f
     return res
 
 
-def write_response_figure(out_dir, vga: tuple = (5.0, 10.0), speed_kmh: float = 80.0) -> Path:
+def write_response_figure(out_dir, vga: tuple = (20.0, 10.0), speed_kmh: float = 80.0) -> Path:
     """``ride_response.csv`` and ``.png`` in out_dir: the Wk-weighted road -> seat transmissibility of
     :func:`seat_response` at speed_kmh for the passive car, the skyhook law with the former attitude
     stiffness (k_att = 20 kN/m) and with the default (k_att = 0), and the model-based law of the EM car
