@@ -1,7 +1,8 @@
-# Comfort against power as the skyhook gain c_sky of both controllers varies (the VGA car's `ctl`
-# and the EM car's `em_ctl`; default 2500 N.s/m), on ISO 8608 class B and C roads at 80 km/h
-# (docs/full-vehicle.md, "Comfort and energy map"). 0 leaves the attitude control and the
-# levelling on and removes the skyhook damping of the heave.
+# Comfort against power as the skyhook gain c_sky varies (set on both controllers; only the VGA
+# car's `ctl` uses it: the EM car's `em_ctl` runs its model-based law, whose metrics stay in the
+# sweep.csv as the reference), on ISO 8608 class B and C roads at 80 km/h (docs/full-vehicle.md,
+# "Comfort and energy map"). 0 leaves the attitude control and the levelling on and removes the
+# skyhook damping of the heave.
 #   vga-fmu sweep sweeps/full_car_tradeoff.yaml --workers 2
 name: full_car_tradeoff
 scenario: ../scenarios/full_car_iso8608_C.yaml
@@ -27,7 +28,7 @@ plot:
   x: "*.c_sky"
   group: [road.class]
   y:
-    - {y: [seat_wk_rms_active, seat_wk_rms_em], x: [*vga_power, *em_power], label: "seat Wk RMS [m/s2]",
-       xlabel: "mean bus power per car [W] (symmetric log scale)", logx: true}
-    - {y: [seat_wk_rms_passive, seat_wk_rms_active, seat_wk_rms_em], label: seat Wk RMS}
-  title: "Comfort against power as c_sky varies (labels: c_sky in N.s/m), 80 km/h"
+    - {y: [seat_wk_rms_active], x: [*vga_power], label: "seat Wk RMS, VGA car [m/s2]",
+       xlabel: "mean bus power, VGA car [W] (symmetric log scale)", logx: true}
+    - {y: [seat_wk_rms_passive, seat_wk_rms_active], label: seat Wk RMS}
+  title: "VGA car: comfort against power as c_sky varies (labels: c_sky in N.s/m), 80 km/h"

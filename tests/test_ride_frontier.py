@@ -58,3 +58,23 @@ def test_em_law_within_the_passive_cars_travel_and_tyre_load_at_every_weight(fro
     worse = [f"{k} {name}" for k, m in frontier.items() for name in BOUNDED
              if m[f"{name}_em"] > m[f"{name}_passive"]]
     assert not worse
+
+
+@pytest.mark.parametrize("c_sky", [0.0, 2500.0, 8000.0])
+def test_the_docs_tradeoff_rows_are_the_run(c_sky):
+    """docs/full-vehicle.md, the c_sky trade-off: the class C rows at three gains are this run's
+    (sweeps/full_car_tradeoff.yaml's point on the direct backend), rounded as printed."""
+    from vga_fmu.cosim import run_scenario
+    from vga_fmu.sweep.points import road_scenario
+
+    spec = yaml.safe_load((ROOT / "sweeps" / "full_car_tradeoff.yaml").read_text())
+    doc, overrides = road_scenario({**spec["fixed"], "road.class": "C", "*.c_sky": c_sky}, SCENARIO)
+    m = run_scenario(doc, overrides=overrides, base_dir=ROOT / "scenarios", backend="direct").metrics
+    text = (ROOT / "docs" / "full-vehicle.md").read_text()
+    section = text[text.index("**Trade-off: comfort against power"):text.index("## 15.")]
+    row = next(line for line in section.splitlines() if line.startswith(f"| C | {c_sky:g} |"))
+    cells = [float(c) for c in row.strip("|").split("|")[1:]]
+    assert cells[1] == pytest.approx(m["seat_wk_rms_passive"], abs=5e-4)
+    assert cells[2] == pytest.approx(m["seat_wk_rms_active"], abs=5e-4)
+    assert cells[3] == pytest.approx(m["vga_bus_power_mean"], abs=0.05)
+    assert cells[4] == pytest.approx(m["roll_rate_rms_active"], abs=5e-5)
