@@ -11,8 +11,15 @@ its own module-level ``pytestmark = pytest.mark.TIER`` (tests/test_tiers.py hold
 The default ``python -m pytest`` deselects ``e2e`` and ``campaign`` (pyproject.toml, addopts);
 ``python -m pytest -m ""`` runs everything. A slow test in a fast module carries its own
 ``@pytest.mark.e2e``.
+
+The tests run on parallel workers (pytest-xdist, ``-n auto --dist loadfile`` in pyproject.toml: each
+module whole on one worker, so its module fixtures are computed once; ``-n 0`` runs in this process).
+Every worker has its own temporary folders; the FMU builds into fmus/ are shared, so the session
+fixtures that build them take :func:`build_lock` first: one worker builds, the others wait and then
+find them up to date (a build is atomic anyway, so a test that calls ``build_all`` itself is safe).
 """
 
+import contextlib
 import os
 import resource
 from pathlib import Path
@@ -135,8 +142,28 @@ def pytest_runtest_protocol(item, nextitem):
             f.write(f"{_cpu() - start:.3f} {item.nodeid}\n")
 
 
+@contextlib.contextmanager
+def build_lock():
+    """Hold an exclusive lock on build/.fmu-build.lock (POSIX ``flock``; no lock without ``fcntl``):
+    the FMU builds of parallel test workers into fmus/ one at a time, the first one building."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows: builds are atomic, at worst done twice
+        yield
+        return
+    path = ROOT / "build" / ".fmu-build.lock"
+    path.parent.mkdir(exist_ok=True)
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
 @pytest.fixture(scope="session")
 def fmu_paths() -> dict:
     """Contract name -> path of the built FMU in fmus/ (rebuilt if missing or stale)."""
-    paths = build_all(FMU_DIR, progress=lambda _msg: None)
+    with build_lock():
+        paths = build_all(FMU_DIR, progress=lambda _msg: None)
     return dict(zip(FMU_MODULES, paths))

@@ -73,11 +73,9 @@ COMMANDS = readme_commands()
 
 
 @pytest.fixture(scope="module")
-def workdir(tmp_path_factory):
-    """A working folder as a user's: the project's scenarios, sweeps and built FMUs, nothing else."""
-    from vga_fmu.fmi.build import build_all
-
-    build_all(ROOT / "fmus", progress=lambda _m: None)
+def workdir(tmp_path_factory, fmu_paths):
+    """A working folder as a user's: the project's scenarios, sweeps and built FMUs (``fmu_paths``:
+    fmus/ built, once for all workers), nothing else."""
     d = tmp_path_factory.mktemp("user")
     for name in ("scenarios", "sweeps", "fmus", "benchmarks"):
         (d / name).symlink_to(ROOT / name)
