@@ -20,8 +20,10 @@ find them up to date (a build is atomic anyway, so a test that calls ``build_all
 """
 
 import contextlib
+import importlib.machinery
 import os
 import resource
+import sys
 from pathlib import Path
 
 import pytest
@@ -122,6 +124,27 @@ def pytest_collection_modifyitems(config, items):
         tier = TIERS.get(Path(str(item.fspath)).stem)
         if tier is not None:
             item.add_marker(tier)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_warning_recorded(warning_message, when, nodeid, location):
+    """On a parallel worker, make a warning whose class the controller cannot import travel as a
+    ``UserWarning`` with the class name in its text. The worker sends each warning it records to the
+    controller, which imports the warning's class by its module name; an FMU loaded in process warns
+    with the classes of its own bundled copy of the package (``StepSizeWarning``, ``ReachWarning`` of a
+    module such as ``_vga_fmu_<hash>``, importable by that FMU alone), which would stop the run with an
+    INTERNALERROR instead of listing the warning."""
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    cls = type(warning_message.message) if isinstance(warning_message.message, Warning) else None
+    for c in {cls, warning_message.category} - {None}:
+        top = c.__module__.split(".")[0]  # found on sys.path, as the controller finds it (not in sys.modules)
+        importable = top in sys.builtin_module_names or importlib.machinery.PathFinder.find_spec(top) is not None
+        if not importable:
+            name = (cls or warning_message.category).__name__
+            warning_message.message = UserWarning(f"{name}: {warning_message.message}")
+            warning_message.category = UserWarning
+            return
 
 
 def _cpu() -> float:
