@@ -15,8 +15,8 @@ The default ``python -m pytest`` deselects ``e2e`` and ``campaign`` (pyproject.t
 The tests run on parallel workers (pytest-xdist, ``-n auto --dist loadfile`` in pyproject.toml: each
 module whole on one worker, so its module fixtures are computed once; ``-n 0`` runs in this process).
 Every worker has its own temporary folders; the FMU builds into fmus/ are shared, so the session
-fixtures that build them take :func:`build_lock` first: one worker builds, the others wait and then
-find them up to date (a build is atomic anyway, so a test that calls ``build_all`` itself is safe).
+fixtures that build them take :func:`build_lock`: each FMU is built by one worker, the others wait and
+then find it up to date (a build is atomic anyway, so a test that calls ``build_all`` itself is safe).
 """
 
 import contextlib
@@ -147,6 +147,35 @@ def pytest_warning_recorded(warning_message, when, nodeid, location):
             return
 
 
+_FMPY_LOG = {}  # the thunk of fmpy's own logger that fmpy's log proxy calls between tests (kept alive)
+
+
+@pytest.fixture(autouse=True)
+def _fmpy_log_proxy_restored():
+    """After each test, point fmpy's native log proxy back at fmpy's own logger.
+
+    fmpy formats FMU log messages in one native proxy that calls one process-wide logger, the last one
+    registered (``static s_logger`` of fmpy's logging library, set by ``addLoggerProxy``).
+    ``simulate_fmu(logger=f)`` registers a callback made for that call and frees it on return; an FMU
+    instantiated later with fmpy's default callbacks then logs through a freed callback and the process
+    dies (SIGSEGV: tests/test_actuator_host_view.py's ``simulate_fmu(..., logger=...)`` followed by
+    tests/test_vga_actuator.py in one process). Here every test starts as after ``import fmpy``."""
+    yield
+    fmi2 = sys.modules.get("fmpy.fmi2")
+    if fmi2 is None:  # fmpy not loaded: no proxy to restore
+        return
+    from ctypes import byref
+
+    from fmpy.logging import addLoggerProxy
+
+    if "thunk" not in _FMPY_LOG:
+        _FMPY_LOG["thunk"] = fmi2.fmi2CallbackLoggerTYPE(fmi2.printLogMessage)
+        _FMPY_LOG["callbacks"] = fmi2.fmi2CallbackFunctions()
+    callbacks = _FMPY_LOG["callbacks"]
+    callbacks.logger = _FMPY_LOG["thunk"]
+    addLoggerProxy(byref(callbacks))  # s_logger = fmpy's printLogMessage, through a live thunk
+
+
 def _cpu() -> float:
     """CPU seconds of this process and of its children waited for (user + system)."""
     me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -166,27 +195,47 @@ def pytest_runtest_protocol(item, nextitem):
 
 
 @contextlib.contextmanager
-def build_lock():
-    """Hold an exclusive lock on build/.fmu-build.lock (POSIX ``flock``; no lock without ``fcntl``):
-    the FMU builds of parallel test workers into fmus/ one at a time, the first one building."""
+def build_lock(what: str = "fmus", wait: bool = True):
+    """Hold an exclusive lock named ``what`` (build/.lock-WHAT, POSIX ``flock``) while building: the
+    parallel test workers share the builds into fmus/. Yields whether it holds the lock: ``wait=False``
+    gives up at once if another worker holds it. Without ``fcntl`` (Windows) no lock: a build is atomic,
+    at worst done twice."""
     try:
         import fcntl
-    except ImportError:  # pragma: no cover - Windows: builds are atomic, at worst done twice
-        yield
+    except ImportError:  # pragma: no cover - Windows
+        yield True
         return
-    path = ROOT / "build" / ".fmu-build.lock"
+    path = ROOT / "build" / f".lock-{what}"
     path.parent.mkdir(exist_ok=True)
     with open(path, "a") as f:
-        fcntl.flock(f, fcntl.LOCK_EX)
         try:
-            yield
+            fcntl.flock(f, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
         finally:
             fcntl.flock(f, fcntl.LOCK_UN)
 
 
 @pytest.fixture(scope="session")
 def fmu_paths() -> dict:
-    """Contract name -> path of the built FMU in fmus/ (rebuilt if missing or stale)."""
-    with build_lock():
-        paths = build_all(FMU_DIR, progress=lambda _msg: None)
-    return dict(zip(FMU_MODULES, paths))
+    """Contract name -> path of the built FMU in fmus/ (rebuilt if missing or stale).
+
+    With parallel workers, one compiles the per-step modules (or finds them cached), then each builds
+    the FMUs no other worker is building and waits for the rest, which it then finds up to date."""
+    quiet = lambda _msg: None  # noqa: E731
+    with build_lock("compiled"):
+        build_all(FMU_DIR, [], progress=quiet)  # the compiled per-step modules, once
+    others = []
+    for name in FMU_MODULES:
+        with build_lock(name, wait=False) as mine:
+            if mine:
+                build_all(FMU_DIR, [name], progress=quiet)
+            else:
+                others.append(name)
+    for name in others:
+        with build_lock(name):
+            build_all(FMU_DIR, [name], progress=quiet)
+    return {name: FMU_DIR / f"{name}.fmu" for name in FMU_MODULES}

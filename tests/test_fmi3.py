@@ -36,7 +36,7 @@ def fmu3_paths(fmu_paths) -> dict:
     """Contract name -> path of the FMI 3.0 build in fmus/fmi3/ (rebuilt if missing or stale)."""
     from conftest import build_lock  # parallel workers: one builds, the others wait (tests/conftest.py)
 
-    with build_lock():
+    with build_lock("fmi3"):
         paths = build_all(Path(fmu_paths[NAMES[0]]).parent / "fmi3", progress=lambda _msg: None, fmi=3)
     return dict(zip(FMU_MODULES, paths))
 
