@@ -139,7 +139,8 @@ def pytest_warning_recorded(warning_message, when, nodeid, location):
     cls = type(warning_message.message) if isinstance(warning_message.message, Warning) else None
     for c in {cls, warning_message.category} - {None}:
         top = c.__module__.split(".")[0]  # found on sys.path, as the controller finds it (not in sys.modules)
-        importable = top in sys.builtin_module_names or importlib.machinery.PathFinder.find_spec(top) is not None
+        importable = (top in sys.builtin_module_names
+                      or importlib.machinery.PathFinder.find_spec(top) is not None)
         if not importable:
             name = (cls or warning_message.category).__name__
             warning_message.message = UserWarning(f"{name}: {warning_message.message}")
@@ -147,19 +148,22 @@ def pytest_warning_recorded(warning_message, when, nodeid, location):
             return
 
 
-_FMPY_LOG = {}  # the thunk of fmpy's own logger that fmpy's log proxy calls between tests (kept alive)
+_FMPY_LOGGERS = {}  # logger function -> (its thunk, a callbacks struct): kept alive for the process
 
 
 @pytest.fixture(autouse=True)
 def _fmpy_log_proxy_restored():
-    """After each test, point fmpy's native log proxy back at fmpy's own logger.
+    """After each test, point fmpy's native log proxy back at the process's standing logger.
 
     fmpy formats FMU log messages in one native proxy that calls one process-wide logger, the last one
-    registered (``static s_logger`` of fmpy's logging library, set by ``addLoggerProxy``).
-    ``simulate_fmu(logger=f)`` registers a callback made for that call and frees it on return; an FMU
-    instantiated later with fmpy's default callbacks then logs through a freed callback and the process
-    dies (SIGSEGV: tests/test_actuator_host_view.py's ``simulate_fmu(..., logger=...)`` followed by
-    tests/test_vga_actuator.py in one process). Here every test starts as after ``import fmpy``."""
+    registered (``static s_logger`` of fmpy's logging library, set by ``addLoggerProxy``). The master
+    registers its logger once per process (vga_fmu.cosim.backends) and expects to stay registered;
+    ``simulate_fmu(logger=f)`` registers a callback made for that call and frees it on return. After
+    such a call an FMU logs through a freed callback and the process dies (SIGSEGV: the
+    ``simulate_fmu(..., logger=...)`` of tests/test_actuator_host_view.py, then tests/test_vga_actuator.py
+    in one process), or the master's runs lose their FMUs' messages. So every test starts with the
+    master's logger registered if the master has registered it, else fmpy's own, whatever modules
+    ran before it in this process."""
     yield
     fmi2 = sys.modules.get("fmpy.fmi2")
     if fmi2 is None:  # fmpy not loaded: no proxy to restore
@@ -168,12 +172,14 @@ def _fmpy_log_proxy_restored():
 
     from fmpy.logging import addLoggerProxy
 
-    if "thunk" not in _FMPY_LOG:
-        _FMPY_LOG["thunk"] = fmi2.fmi2CallbackLoggerTYPE(fmi2.printLogMessage)
-        _FMPY_LOG["callbacks"] = fmi2.fmi2CallbackFunctions()
-    callbacks = _FMPY_LOG["callbacks"]
-    callbacks.logger = _FMPY_LOG["thunk"]
-    addLoggerProxy(byref(callbacks))  # s_logger = fmpy's printLogMessage, through a live thunk
+    backends = sys.modules.get("vga_fmu.cosim.backends")
+    master = getattr(backends, "_log_message", None) if getattr(backends, "_CALLBACKS", None) else None
+    logger = master or fmi2.printLogMessage
+    if logger not in _FMPY_LOGGERS:
+        _FMPY_LOGGERS[logger] = (fmi2.fmi2CallbackLoggerTYPE(logger), fmi2.fmi2CallbackFunctions())
+    thunk, callbacks = _FMPY_LOGGERS[logger]
+    callbacks.logger = thunk
+    addLoggerProxy(byref(callbacks))  # s_logger = that logger, through a live thunk
 
 
 def _cpu() -> float:

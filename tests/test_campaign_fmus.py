@@ -20,7 +20,8 @@ step or the state); other (refused for a consequence: a non-finite state or outp
 warning); silent (accepted without a word, all outputs finite: e.g. 1e300 as a gain); bad
 (a non-finite output with status OK); crash; hang; not recovered.
 
-Run alone: ``python -m pytest -q -s tests/test_campaign_fmus.py``.
+Run alone: ``python -m pytest -q -s -n 0 tests/test_campaign_fmus.py`` (``-n 0``: in this process,
+where ``-s`` shows the counts).
 """
 
 from __future__ import annotations
