@@ -124,14 +124,6 @@ def pytest_collection_modifyitems(config, items):
         tier = TIERS.get(Path(str(item.fspath)).stem)
         if tier is not None:
             item.add_marker(tier)
-    if os.environ.get("PYTEST_XDIST_WORKER"):  # every worker collects, each in this same order
-        items.sort(key=lambda item: Path(str(item.fspath)).stem not in LONGEST)  # stable: else as collected
-
-
-#: the default tier's longest modules on one worker (VGA_FMU_TEST_CPU, summed per module: 57 and 37 CPU s
-#: of about 300): with parallel workers they are handed out first, so that no worker is left running one
-#: of them alone at the end (in collection order test_ride_design came last and ran 100 s alone)
-LONGEST = ("test_ride_design", "test_readme_commands")
 
 
 @pytest.hookimpl(tryfirst=True)
