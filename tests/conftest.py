@@ -11,10 +11,19 @@ its own module-level ``pytestmark = pytest.mark.TIER`` (tests/test_tiers.py hold
 The default ``python -m pytest`` deselects ``e2e`` and ``campaign`` (pyproject.toml, addopts);
 ``python -m pytest -m ""`` runs everything. A slow test in a fast module carries its own
 ``@pytest.mark.e2e``.
+
+The tests run on parallel workers (pytest-xdist, ``-n auto --dist loadfile`` in pyproject.toml: each
+module whole on one worker, so its module fixtures are computed once; ``-n 0`` runs in this process).
+Every worker has its own temporary folders; the FMU builds into fmus/ are shared, so the session
+fixtures that build them take :func:`build_lock`: each FMU is built by one worker, the others wait and
+then find it up to date (a build is atomic anyway, so a test that calls ``build_all`` itself is safe).
 """
 
+import contextlib
+import importlib.machinery
 import os
 import resource
+import sys
 from pathlib import Path
 
 import pytest
@@ -117,6 +126,62 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(tier)
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_warning_recorded(warning_message, when, nodeid, location):
+    """On a parallel worker, make a warning whose class the controller cannot import travel as a
+    ``UserWarning`` with the class name in its text. The worker sends each warning it records to the
+    controller, which imports the warning's class by its module name; an FMU loaded in process warns
+    with the classes of its own bundled copy of the package (``StepSizeWarning``, ``ReachWarning`` of a
+    module such as ``_vga_fmu_<hash>``, importable by that FMU alone), which would stop the run with an
+    INTERNALERROR instead of listing the warning."""
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    cls = type(warning_message.message) if isinstance(warning_message.message, Warning) else None
+    for c in {cls, warning_message.category} - {None}:
+        top = c.__module__.split(".")[0]  # found on sys.path, as the controller finds it (not in sys.modules)
+        importable = (top in sys.builtin_module_names
+                      or importlib.machinery.PathFinder.find_spec(top) is not None)
+        if not importable:
+            name = (cls or warning_message.category).__name__
+            warning_message.message = UserWarning(f"{name}: {warning_message.message}")
+            warning_message.category = UserWarning
+            return
+
+
+_FMPY_LOGGERS = {}  # logger function -> (its thunk, a callbacks struct): kept alive for the process
+
+
+@pytest.fixture(autouse=True)
+def _fmpy_log_proxy_restored():
+    """After each test, point fmpy's native log proxy back at the process's standing logger.
+
+    fmpy formats FMU log messages in one native proxy that calls one process-wide logger, the last one
+    registered (``static s_logger`` of fmpy's logging library, set by ``addLoggerProxy``). The master
+    registers its logger once per process (vga_fmu.cosim.backends) and expects to stay registered;
+    ``simulate_fmu(logger=f)`` registers a callback made for that call and frees it on return. After
+    such a call an FMU logs through a freed callback and the process dies (SIGSEGV: the
+    ``simulate_fmu(..., logger=...)`` of tests/test_actuator_host_view.py, then tests/test_vga_actuator.py
+    in one process), or the master's runs lose their FMUs' messages. So every test starts with the
+    master's logger registered if the master has registered it, else fmpy's own, whatever modules
+    ran before it in this process."""
+    yield
+    fmi2 = sys.modules.get("fmpy.fmi2")
+    if fmi2 is None:  # fmpy not loaded: no proxy to restore
+        return
+    from ctypes import byref
+
+    from fmpy.logging import addLoggerProxy
+
+    backends = sys.modules.get("vga_fmu.cosim.backends")
+    master = getattr(backends, "_log_message", None) if getattr(backends, "_CALLBACKS", None) else None
+    logger = master or fmi2.printLogMessage
+    if logger not in _FMPY_LOGGERS:
+        _FMPY_LOGGERS[logger] = (fmi2.fmi2CallbackLoggerTYPE(logger), fmi2.fmi2CallbackFunctions())
+    thunk, callbacks = _FMPY_LOGGERS[logger]
+    callbacks.logger = thunk
+    addLoggerProxy(byref(callbacks))  # s_logger = that logger, through a live thunk
+
+
 def _cpu() -> float:
     """CPU seconds of this process and of its children waited for (user + system)."""
     me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -135,8 +200,48 @@ def pytest_runtest_protocol(item, nextitem):
             f.write(f"{_cpu() - start:.3f} {item.nodeid}\n")
 
 
+@contextlib.contextmanager
+def build_lock(what: str = "fmus", wait: bool = True):
+    """Hold an exclusive lock named ``what`` (build/.lock-WHAT, POSIX ``flock``) while building: the
+    parallel test workers share the builds into fmus/. Yields whether it holds the lock: ``wait=False``
+    gives up at once if another worker holds it. Without ``fcntl`` (Windows) no lock: a build is atomic,
+    at worst done twice."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        yield True
+        return
+    path = ROOT / "build" / f".lock-{what}"
+    path.parent.mkdir(exist_ok=True)
+    with open(path, "a") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
 @pytest.fixture(scope="session")
 def fmu_paths() -> dict:
-    """Contract name -> path of the built FMU in fmus/ (rebuilt if missing or stale)."""
-    paths = build_all(FMU_DIR, progress=lambda _msg: None)
-    return dict(zip(FMU_MODULES, paths))
+    """Contract name -> path of the built FMU in fmus/ (rebuilt if missing or stale).
+
+    With parallel workers, one compiles the per-step modules (or finds them cached), then each builds
+    the FMUs no other worker is building and waits for the rest, which it then finds up to date."""
+    quiet = lambda _msg: None  # noqa: E731
+    with build_lock("compiled"):
+        build_all(FMU_DIR, [], progress=quiet)  # the compiled per-step modules, once
+    others = []
+    for name in FMU_MODULES:
+        with build_lock(name, wait=False) as mine:
+            if mine:
+                build_all(FMU_DIR, [name], progress=quiet)
+            else:
+                others.append(name)
+    for name in others:
+        with build_lock(name):
+            build_all(FMU_DIR, [name], progress=quiet)
+    return {name: FMU_DIR / f"{name}.fmu" for name in FMU_MODULES}
