@@ -156,14 +156,14 @@ def _fmpy_log_proxy_restored():
     """After each test, point fmpy's native log proxy back at the process's standing logger.
 
     fmpy formats FMU log messages in one native proxy that calls one process-wide logger, the last one
-    registered (``static s_logger`` of fmpy's logging library, set by ``addLoggerProxy``). The master
-    registers its logger once per process (vga_fmu.cosim.backends) and expects to stay registered;
+    registered (``static s_logger`` of fmpy's logging library, set by ``addLoggerProxy``).
     ``simulate_fmu(logger=f)`` registers a callback made for that call and frees it on return. After
     such a call an FMU logs through a freed callback and the process dies (SIGSEGV: the
-    ``simulate_fmu(..., logger=...)`` of tests/test_actuator_host_view.py, then tests/test_vga_actuator.py
-    in one process), or the master's runs lose their FMUs' messages. So every test starts with the
-    master's logger registered if the master has registered it, else fmpy's own, whatever modules
-    ran before it in this process."""
+    ``simulate_fmu(..., logger=...)`` of tests/test_actuator_host_view.py, then an FMU loaded by
+    tests/test_vga_actuator.py in one process). The master registers its logger again at each
+    component it opens (vga_fmu.cosim.backends; tests/test_cosim_run.py holds it); a test that loads
+    FMUs through fmpy itself does not. So every test starts with the master's logger registered if
+    the master has registered it, else fmpy's own, whatever modules ran before it in this process."""
     yield
     fmi2 = sys.modules.get("fmpy.fmi2")
     if fmi2 is None:  # fmpy not loaded: no proxy to restore

@@ -301,3 +301,36 @@ def test_cli_run_validate_info(tmp_path, fmu_dir, capsys, monkeypatch):
     out = capsys.readouterr().out
     assert "P_elec" in out and "U" in out and "(no feedthrough)" in out
     assert _cli(["info", "VgaNothing"]) == 2
+
+
+def test_a_run_after_fmpys_own_simulate_fmu_with_a_logger_in_the_same_process(fmu_dir, tmp_path):
+    """fmpy's native log proxy calls the last logger registered in the process; simulate_fmu(logger=f)
+    registers one for its call and frees it. The master registers its own again at each component it
+    opens, so a run after such a call logs (here VgaActuator's warning for an F_ref out of its range)
+    and ends normally; before, the FMU's first warning ended the process (SIGSEGV). In a fresh
+    process with only fmpy and the package, from another folder."""
+    import subprocess
+    import sys
+    import textwrap
+
+    scenario = {"name": "log_after_fmpy", "components": {"act": {"fmu": "VgaActuator"}},
+                "inputs": {"act.F_ref": 100.0, "act.alpha": 0.0},
+                "simulation": {"stop_time": 0.01, "step": 1e-3}}
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(scenario))
+    code = textwrap.dedent(f"""
+        import gc, warnings
+        import fmpy
+        from vga_fmu.cosim import run_scenario
+        warnings.simplefilter("ignore")
+        run_scenario("s.yaml", fmu_dir={str(fmu_dir)!r})
+        def mine(*args):
+            pass
+        fmpy.simulate_fmu({str(fmu_dir / "VgaActuator.fmu")!r}, stop_time=0.002, logger=mine,
+                          start_values={{"F_ref": 100.0}})
+        del mine
+        gc.collect()
+        run_scenario("s.yaml", fmu_dir={str(fmu_dir)!r})
+        print("second run ended")
+        """)
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "second run ended" in r.stdout, (r.returncode, r.stderr[-2000:])

@@ -51,33 +51,38 @@ def _log_message(env, instance, status, category, message) -> None:
 
 
 def _callbacks():
-    """The one FMI callback struct of this process.
+    """The one FMI callback struct of this process, its logger registered with fmpy's proxy anew.
 
     fmpy's native logger proxy (which formats the variadic message) keeps a
     single global pointer to the Python logger, so every instance must share
     one logger; it files each message under the instance name (the component
-    name). One run at a time per process.
+    name). One run at a time per process. The pointer is the last logger
+    registered in the process: ``fmpy.simulate_fmu(logger=f)`` registers one made
+    for that call and frees it on return, and an FMU that logged through it
+    afterwards would end the process. So each call (each component opened)
+    registers this process's logger again, from the thunk kept here.
     """
     global _CALLBACKS
     if _CALLBACKS is None:
-        from ctypes import byref
-
         from fmpy import calloc, free
         from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                                fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
         cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(_log_message)
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
+        _CALLBACKS = (cb, fmi2CallbackLoggerTYPE(_log_message))
+    cb, thunk = _CALLBACKS
+    cb.logger = thunk  # the proxy reads the Python logger from here and puts itself in its place
+    try:
+        from ctypes import byref
 
-            addLoggerProxy(byref(cb))
-        except Exception:  # pragma: no cover - fmpy without its logging proxy
-            pass
-        _CALLBACKS = cb
-    return _CALLBACKS
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(byref(cb))
+    except Exception:  # pragma: no cover - fmpy without its logging proxy
+        pass
+    return cb
 
 
 #: extracted FMUs go to TMPDIR/vga-fmu-fmu-<host>-<pid>-<random>/ (removed on close; after a kill, by the
