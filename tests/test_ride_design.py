@@ -88,6 +88,7 @@ def test_exchange_model_is_one_step_behind():
     assert np.diag(Gam[26:30]) == pytest.approx([1.0] * 4)
 
 
+@pytest.mark.e2e
 def test_design_without_the_exchange_delay_limit_cycles():
     """The design before (L5) (the LQR on the force loop alone, no exchange delay) is unstable in the
     master's loop (D5) at 50 km/h, at a few hundred Hz (the co-simulation's limit cycle); the design on
@@ -275,6 +276,7 @@ def test_rear_travel_share_weighs_only_the_rear_travels():
         ride_lqr.lqr(P, 200.0, 0.01, 0.2, 2.0, r_s_rear=-1.0)
 
 
+@pytest.mark.e2e
 def test_the_design_meets_the_em_cars_targets_at_class_c():
     """The EM car's design (f_act 200 Hz, rho 0.01) within 0.95 of the passive car's travel and tyre
     load: at least 20 % better seat Wk at 50 km/h (the rear travels weighed at 0.3 of the front's) and
