@@ -9,7 +9,7 @@ its own module-level ``pytestmark = pytest.mark.TIER`` (tests/test_tiers.py hold
 * ``campaign``: the fault campaigns.
 
 The default ``python -m pytest`` deselects ``e2e`` and ``campaign`` (pyproject.toml, addopts);
-``python -m pytest -m ""`` runs everything. A slow test in a fast module carries its own
+``python -m pytest -m "" -n 0`` runs everything. A slow test in a fast module carries its own
 ``@pytest.mark.e2e``.
 
 The tests run on parallel workers (pytest-xdist, ``-n auto --dist loadfile`` in pyproject.toml: each
