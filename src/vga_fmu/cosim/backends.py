@@ -241,6 +241,24 @@ class FmiComponent(Component):
         and ``(c, t, h, noSetPrior)``, returning the FMI status."""
 
     # -- life cycle
+    def instantiate(self, fmu, what: str, **kwargs) -> None:
+        """``fmu.instantiate(**kwargs)`` as this component's instance (``self.fmu``); a failure
+        frees the library and raises :class:`CosimError` naming ``what`` and the FMU's messages."""
+        self.fmu = fmu
+        try:
+            fmu.instantiate(**kwargs)
+        except Exception as e:
+            self.fmu = None
+            fmu.freeLibrary()
+            raise CosimError(self.name, None, f"instantiating {what} failed ({e})", list(self.messages)) from None
+
+    def initialize(self, *steps) -> None:
+        """The start parameters, then each ``(call name, function, *args)`` of the initialisation."""
+        self.call(None, "setting the start parameters", self.set_values, self.parameters)
+        for what, fn, *args in steps:
+            self.call(None, what, fn, *args)
+        self._initialized = True
+
     def unpack(self):
         """Check the archive, read its model description (value references, types; the contract's
         variables present) and extract it safely into a loadable folder: the same for FMI 2.0 and
@@ -415,19 +433,10 @@ class FmuComponent(FmiComponent):
         _LOGS[self.name] = self.messages  # the FMU's messages, by instance name
         fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
-        self.fmu = fmu
-        try:
-            fmu.instantiate(callbacks=cb, loggingOn=True)
-        except Exception as e:
-            self.fmu = None
-            fmu.freeLibrary()
-            raise CosimError(self.name, None, f"instantiating {self.model} failed ({e})",
-                             list(self.messages)) from None
-        self.call(None, "setting the start parameters", self.set_values, self.parameters)
-        self.call(None, "setupExperiment", fmu.setupExperiment, None, 0.0, stop_time)
-        self.call(None, "enterInitializationMode", fmu.enterInitializationMode)
-        self.call(None, "exitInitializationMode", fmu.exitInitializationMode)
-        self._initialized = True
+        self.instantiate(fmu, self.model, callbacks=cb, loggingOn=True)
+        self.initialize(("setupExperiment", fmu.setupExperiment, None, 0.0, stop_time),
+                        ("enterInitializationMode", fmu.enterInitializationMode),
+                        ("exitInitializationMode", fmu.exitInitializationMode))
 
     def set_values(self, params: dict) -> None:
         for name, value in params.items():

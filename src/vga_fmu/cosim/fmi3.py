@@ -23,7 +23,6 @@ import zipfile
 from xml.etree.ElementTree import fromstring
 
 from .backends import FmiComponent
-from .component import CosimError
 
 
 def fmi_version(path) -> int | None:
@@ -50,23 +49,14 @@ class Fmu3Component(FmiComponent):
         md = self.unpack()  # checked and extracted as an FMI 2.0 FMU is
         fmu = FMU3Slave(guid=md.guid, unzipDirectory=self.unzipdir,
                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
-        self.fmu = fmu
         messages = self.messages
 
         def log(_env, _status, _category, message):  # FMI 3.0 names no instance: one logger each
             messages.append(message.decode("utf-8", "replace") if message else "")
 
-        try:
-            fmu.instantiate(loggingOn=True, logMessage=log)
-        except Exception as e:
-            self.fmu = None
-            fmu.freeLibrary()
-            raise CosimError(self.name, None, f"instantiating {self.model} (FMI 3.0) failed ({e})",
-                             list(self.messages)) from None
-        self.call(None, "setting the start parameters", self.set_values, self.parameters)
-        self.call(None, "enterInitializationMode", fmu.enterInitializationMode, None, 0.0, stop_time)
-        self.call(None, "exitInitializationMode", fmu.exitInitializationMode)
-        self._initialized = True
+        self.instantiate(fmu, f"{self.model} (FMI 3.0)", loggingOn=True, logMessage=log)
+        self.initialize(("enterInitializationMode", fmu.enterInitializationMode, None, 0.0, stop_time),
+                        ("exitInitializationMode", fmu.exitInitializationMode))
 
     def set_values(self, params: dict) -> None:
         for name, value in params.items():
