@@ -26,6 +26,7 @@ the numpy twin of the controller's design (:func:`gains_delayed`, equal to it to
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -426,7 +427,7 @@ def design(p: FullCarParameters | None = None, f_act: float = 200.0, rho: float 
         return pr["stable"] and r["travel"] <= beta and r["tyre"] <= beta, r["seat_wk"]
 
     best = None
-    for r, g in ((r, g) for r in REAR_RATIOS for g in WEIGHT_RATIOS):
+    for r, g in itertools.product(REAR_RATIOS, WEIGHT_RATIOS):
         lo, hi = None, 0.1
         while True:
             ok, wk = trial(g * hi, hi, r)
