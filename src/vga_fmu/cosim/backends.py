@@ -23,6 +23,7 @@ ctypes marshalling and the FMU archive. Contract components only.
 
 from __future__ import annotations
 
+import ctypes
 import os
 import shutil
 from abc import abstractmethod
@@ -208,6 +209,22 @@ def clean_stale_extractions() -> list:
     return removed
 
 
+_double = ctypes.c_double
+
+
+def _bare(fn):
+    """The C function behind fmpy's ctypes function ``fn``, without the argument types fmpy declares.
+
+    A call then passes its arguments as they are, converting none (about 0.8 us less per call here
+    than with the declared types; 13 of the VGA car's 19 calls per step are get or set). So every
+    argument must already be a ctypes object of the C parameter's type (``c_void_p``, arrays,
+    ``c_size_t``, ``c_double``), or a small int where the parameter is a C int (``fmi2Boolean``).
+    Returns the status as an int."""
+    bare = type(fn)(ctypes.cast(fn, ctypes.c_void_p).value)
+    bare.restype = ctypes.c_int
+    return bare
+
+
 #: instances that returned fmi2Fatal: kept (not freed) so that nothing they still hold is released
 _FATAL_KEPT: list = []
 
@@ -331,20 +348,23 @@ class FmiComponent(Component):
         from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
         f = self.fmu
-        self._c = f.component
-        # fmpy's raw ctypes functions (argtypes and restype set by fmpy), not its Python wrappers
-        # around them (a logging hook and a status check per call, about 2 us each on this
-        # machine: a third of the FMI cost of a five-FMU step); the status is checked here
+        self._c = ctypes.c_void_p(f.component)  # fmpy keeps it as an int: a C int when passed bare
+        # fmpy's raw ctypes functions (not its Python wrappers around them: a logging hook and a
+        # status check per call, about 2 us each on this machine), as :meth:`raw_calls` gives them;
+        # the status is checked here. Their arguments are ctypes objects built once (the counts as
+        # c_size_t), so that a call converts nothing.
         self._setReal, self._getReal, self._doStep = self.raw_calls(f._functions)
         ni = len(self.in_names)
         self.ivr = (fmi2ValueReference * ni)(*[self.vr[n] for n in self.in_names])
         self.ival = (fmi2Real * ni)()
-        self.ni = ni
+        self.ni, self._ni = ni, ctypes.c_size_t(ni)
         outs = [self.vr[n] for n in self.out_names]
         self.ovr_all = (fmi2ValueReference * len(outs))(*outs)
         self.oval_all = (fmi2Real * len(outs))()
+        self._n_out = ctypes.c_size_t(self.n_out)
         self.ovr_pre = (fmi2ValueReference * self.n_pre)(*outs[:self.n_pre])
         self.oval_pre = (fmi2Real * self.n_pre)()
+        self._n_pre = ctypes.c_size_t(self.n_pre)
         rest = outs[self.n_pre:]
         self.ovr_post = (fmi2ValueReference * len(rest))(*rest)
         self.oval_post = (fmi2Real * len(rest))()
@@ -354,6 +374,7 @@ class FmiComponent(Component):
             self.gvr, self.gval, self.n_get = self.ovr_post, self.oval_post, self.n_post
         else:
             self.gvr, self.gval, self.n_get = self.ovr_all, self.oval_all, self.n_out
+        self._n_get = ctypes.c_size_t(self.n_get)
         self.g0, self.g1 = self.out0 + self.n_out - self.n_get, self.out0 + self.n_out
         self.inputs_view = self.ival
 
@@ -361,56 +382,56 @@ class FmiComponent(Component):
         return self._fail(t, FMICallException(function=name, status=status))
 
     def read_all(self) -> None:
-        r = self._getReal(self._c, self.ovr_all, self.n_out, self.oval_all)
+        r = self._getReal(self._c, self.ovr_all, self._n_out, self.oval_all)
         if r > 1:  # above fmi2Warning
             raise self._bad(0.0, self.GET, r)
-        self.buf[self.out0:self.out0 + self.n_out] = self.oval_all
+        self.buf[self.out0:self.out0 + self.n_out] = self.oval_all[:]  # [:]: a list in one C call
 
     def read_pre(self, t) -> None:
-        r = self._getReal(self._c, self.ovr_pre, self.n_pre, self.oval_pre)
+        r = self._getReal(self._c, self.ovr_pre, self._n_pre, self.oval_pre)
         if r > 1:
             raise self._bad(t, self.GET, r)
-        self.buf[self.out0:self.out0 + self.n_pre] = self.oval_pre
+        self.buf[self.out0:self.out0 + self.n_pre] = self.oval_pre[:]
 
     def exchange(self, t) -> None:
         """Set all inputs (already gathered) and get the outputs owed at t, in one call each."""
         if self.ni:
-            r = self._setReal(self._c, self.ivr, self.ni, self.ival)
+            r = self._setReal(self._c, self.ivr, self._ni, self.ival)
             if r > 1:
                 raise self._bad(t, self.SET, r)
         if self.n_get:
-            r = self._getReal(self._c, self.gvr, self.n_get, self.gval)
+            r = self._getReal(self._c, self.gvr, self._n_get, self.gval)
             if r > 1:
                 raise self._bad(t, self.GET, r)
-            self.buf[self.g0:self.g1] = self.gval
+            self.buf[self.g0:self.g1] = self.gval[:]
 
     def set_inputs(self, t) -> None:
         """Set all inputs (already gathered), in one call; get nothing."""
         if self.ni:
-            r = self._setReal(self._c, self.ivr, self.ni, self.ival)
+            r = self._setReal(self._c, self.ivr, self._ni, self.ival)
             if r > 1:
                 raise self._bad(t, self.SET, r)
 
     def gs_step(self, t, h) -> None:
         """Gauss-Seidel hot path: gather, set, get, doStep (one call each)."""
-        buf, iv, c = self.buf, self.ival, self._c
-        for j, s in self.gather_pairs:
-            iv[j] = buf[s]
+        buf, c = self.buf, self._c
         if self.ni:
-            r = self._setReal(c, self.ivr, self.ni, iv)
+            iv = self.ival
+            iv[:] = self.take(buf)
+            r = self._setReal(c, self.ivr, self._ni, iv)
             if r > 1:
                 raise self._bad(t, self.SET, r)
         if self.n_get:
-            r = self._getReal(c, self.gvr, self.n_get, self.gval)
+            r = self._getReal(c, self.gvr, self._n_get, self.gval)
             if r > 1:
                 raise self._bad(t, self.GET, r)
-            buf[self.g0:self.g1] = self.gval
-        r = self._doStep(c, t, h, 1)
+            buf[self.g0:self.g1] = self.gval[:]
+        r = self._doStep(c, _double(t), _double(h), 1)
         if r > 1:
             raise self._bad(t, self.STEP, r)
 
     def do_step(self, t, h) -> None:
-        r = self._doStep(self._c, t, h, 1)
+        r = self._doStep(self._c, _double(t), _double(h), 1)
         if r > 1:
             raise self._bad(t, self.STEP, r)
 
@@ -449,8 +470,10 @@ class FmuComponent(FmiComponent):
                 self.fmu.setReal(vr, [float(value)])
 
     def raw_calls(self, raw):
-        """(set, get, doStep) called as ``(c, vrs, n, values)`` and ``(c, t, h, noSetPrior)``."""
-        return raw["fmi2SetReal"], raw["fmi2GetReal"], raw["fmi2DoStep"]
+        """(set, get, doStep) called as ``(c, vrs, n, values)`` and ``(c, t, h, noSetPrior)``: the
+        FMU's own fmi2SetReal, fmi2GetReal and fmi2DoStep without ctypes' argument conversion (see
+        :func:`_bare`)."""
+        return _bare(raw["fmi2SetReal"]), _bare(raw["fmi2GetReal"]), _bare(raw["fmi2DoStep"])
 
 
 # --- direct backend --------------------------------------------------------------
@@ -530,10 +553,10 @@ class DirectComponent(Component):
             self._set_real(self.ivr, self.ival)
 
     def gs_step(self, t, h) -> None:
-        buf, iv = self.buf, self.ival
-        for j, s in self.gather_pairs:
-            iv[j] = buf[s]
+        buf = self.buf
         if self.ni:
+            iv = self.ival
+            iv[:] = self.take(buf)
             self._set_real(self.ivr, iv)
         if self.n_get:
             buf[self.g0:self.g1] = self._get_real(self.gvr)

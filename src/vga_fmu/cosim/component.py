@@ -24,8 +24,19 @@ the FMU's own logged messages; a run that cannot start raises :class:`SetupError
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from operator import itemgetter
 
 from .interface import Interface
+
+
+def _taker(src):
+    """buf -> (buf[src[0]], buf[src[1]], ...) as one C call (operator.itemgetter, which returns a bare
+    value for one index), or None for no index."""
+    if not src:
+        return None
+    if len(src) == 1:
+        return lambda buf, _s=src[0]: (buf[_s],)
+    return itemgetter(*src)
 
 
 class CosimError(RuntimeError):
@@ -88,7 +99,8 @@ class Component(ABC):
         ``n_pre`` of them (no feedthrough) by :meth:`read_pre`; then :meth:`prepare` the step calls."""
         self.buf = buf
         self.in_names, self.in_src = tuple(in_names), tuple(in_src)
-        self.gather_pairs = tuple(enumerate(self.in_src))
+        #: buf -> the tuple of the input values in in_names order (one C call), or None without inputs
+        self.take = _taker(self.in_src)
         self.out_names, self.out0, self.n_pre = tuple(out_names), out0, n_pre
         self.n_out = len(self.out_names)
         self.prepare()
@@ -107,9 +119,8 @@ class Component(ABC):
 
     def gather(self) -> None:
         """Copy its inputs from the buffer into its input values (:attr:`inputs_view`); no call."""
-        buf, iv = self.buf, self.ival
-        for j, s in self.gather_pairs:
-            iv[j] = buf[s]
+        if self.take is not None:
+            self.ival[:] = self.take(self.buf)
 
     @abstractmethod
     def exchange(self, t: float) -> None:
