@@ -31,7 +31,7 @@ from vga_fmu import compiled
 import vga_fmu, vga_fmu.actuator as a
 print(json.dumps({"file": vga_fmu.__file__, "status": compiled.status(), "actuator": a.__file__,
                   "static_type": not (a.Actuator.__flags__ & (1 << 9)),  # Py_TPFLAGS_HEAPTYPE: a Python class
-                  "pxd": sorted(p.name for p in __import__("pathlib").Path(vga_fmu.__file__).parent.glob("*.pxd"))}))
+                  "pxd": sorted(p.name for p in __import__("pathlib").Path(vga_fmu.__file__).parent.rglob("*.pxd"))}))
 """
 
 

@@ -36,8 +36,12 @@ import json
 import os
 import sys
 
-#: the compiled modules, in dependency order (each cimports only earlier ones)
-MODULES = ("linear", "kinematics", "control", "drive", "coupling", "converter", "actuator")
+#: the compiled modules, in dependency order (each cimports only earlier ones); a dotted name is a module
+#: of a subpackage (``vehicle.full_car``: ``vehicle/full_car.py``, its extension module beside it)
+MODULES = ("linear", "kinematics", "control", "drive", "coupling", "converter", "actuator",
+           "vehicle.full_car", "vehicle.suspension")
+#: :data:`MODULES` with each subpackage just before its first module: the order of their import
+IMPORT_ORDER = tuple(dict.fromkeys(n for m in MODULES for n in (m.rpartition(".")[0], m) if n))
 #: the manifest the build writes beside the extension modules
 MANIFEST = "_compiled.json"
 #: the manifest key that says the modules were compiled with their ``.pxd`` C types (a module compiled
@@ -51,11 +55,17 @@ BUILD_PACKAGE = "vga_fmu"
 _STATUS: dict[str, dict] = {}  # package name -> status
 
 
+def module_path(folder: str, module: str) -> str:
+    """The path of ``module`` (dotted within the package) in the package folder ``folder``, without its
+    suffix: ``vehicle.full_car`` -> ``<folder>/vehicle/full_car``."""
+    return os.path.join(folder, *module.split("."))
+
+
 def source_hash(folder: str, module: str) -> str:
     """Hash of ``<module>.py`` and ``<module>.pxd`` in ``folder`` (what a compiled module is built from)."""
     h = hashlib.sha1()
     for ext in (".py", ".pxd"):
-        path = os.path.join(folder, module + ext)
+        path = module_path(folder, module) + ext
         h.update(ext.encode() + b"\0")
         if os.path.isfile(path):
             with open(path, "rb") as f:
@@ -76,7 +86,7 @@ def abi_tag() -> str:
 
 def _extension(folder: str, module: str) -> str | None:
     for suffix in importlib.machinery.EXTENSION_SUFFIXES:
-        path = os.path.join(folder, module + suffix)
+        path = module_path(folder, module) + suffix
         if os.path.isfile(path):
             return path
     return None
@@ -93,11 +103,12 @@ class _SourceFinder:
         self.packages: dict[str, str] = {}  # package name -> folder
 
     def find_spec(self, fullname, path=None, target=None):
-        pkg, _, leaf = fullname.rpartition(".")
-        folder = self.packages.get(pkg)
-        if folder is None or leaf not in MODULES:
-            return None
-        return importlib.util.spec_from_file_location(fullname, os.path.join(folder, leaf + ".py"))
+        for pkg, folder in self.packages.items():
+            if fullname.startswith(pkg + "."):
+                module = fullname[len(pkg) + 1:]
+                if module in MODULES:
+                    return importlib.util.spec_from_file_location(fullname, module_path(folder, module) + ".py")
+        return None
 
 
 def _source_finder() -> _SourceFinder:
@@ -158,11 +169,11 @@ def _import_compiled(package: str) -> None:
     """Import the compiled modules of ``package`` now, in dependency order (see the module docstring)."""
     if package == BUILD_PACKAGE:
         return  # imported as usual, under the names they were compiled with
-    names = [BUILD_PACKAGE] + [f"{BUILD_PACKAGE}.{m}" for m in MODULES]
+    names = [BUILD_PACKAGE] + [f"{BUILD_PACKAGE}.{m}" for m in IMPORT_ORDER]
     saved = {n: sys.modules[n] for n in names if n in sys.modules}
     try:
         sys.modules[BUILD_PACKAGE] = sys.modules[package]
-        for m in MODULES:
+        for m in IMPORT_ORDER:
             sys.modules[f"{BUILD_PACKAGE}.{m}"] = importlib.import_module(f"{package}.{m}")
     finally:
         for n in names:

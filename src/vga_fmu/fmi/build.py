@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .cython_build import compiled_files, install
+from .cython_build import compiled_files, install, member
 from .models import FMU_MODULES, slave_class
 from .modeldesc import rewrite, rewrite_xml, rewrite_xml3
 
@@ -461,7 +461,7 @@ def build_one(name: str, out_dir: Path, compiled=None, fmi: int = 2) -> Path:
             dest.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(f, dest)
         for f in compiled or ():
-            shutil.copy2(f, staged / f.name)
+            shutil.copy2(f, staged / member(f))
         target.stage(staged)
         # the bundles of the two versions differ in target.py only: the suffix gives each build
         # its own private package

@@ -38,7 +38,7 @@ from setuptools import Distribution, Extension
 from Cython.Build import cythonize
 root, modules = sys.argv[1], sys.argv[2].split(",")
 os.chdir(root)
-exts = [Extension(f"vga_fmu.{m}", [f"vga_fmu/{m}.py"], extra_compile_args=["-O2", "-g0", "-ffp-contract=off"], extra_link_args=["-s"])
+exts = [Extension(f"vga_fmu.{m}", ["vga_fmu/" + m.replace(".", "/") + ".py"], extra_compile_args=["-O2", "-g0", "-ffp-contract=off"], extra_link_args=["-s"])
         for m in modules]
 exts = cythonize(exts, compiler_directives={"language_level": 3}, quiet=True)
 dist = Distribution({"ext_modules": exts, "script_name": "build", "script_args": []})
@@ -196,33 +196,53 @@ def _compile_one(python: str, abi: str, cython: str, key: str, progress) -> tupl
         pkg.mkdir()
         (pkg / "__init__.py").write_text("")
         for m in MODULES:
+            rel = _rel(m)
+            (pkg / rel).parent.mkdir(parents=True, exist_ok=True)
+            (pkg / rel).with_name("__init__.py").touch()  # a subpackage: Cython names the module from these
             for ext in (".py", ".pxd"):
-                shutil.copy2(PACKAGE_DIR / (m + ext), pkg / (m + ext))
+                shutil.copy2(PACKAGE_DIR / (rel + ext), pkg / (rel + ext))
         try:
             out = subprocess.run([python, "-c", _COMPILE, tmp, ",".join(MODULES)],
                                  capture_output=True, text=True, timeout=900)
         except (OSError, subprocess.TimeoutExpired) as e:
             return None, f"the compiler did not run: {e})"
-        built = {m: pkg / (m + abi) for m in MODULES}
+        built = {m: pkg / (_rel(m) + abi) for m in MODULES}
         if out.returncode != 0 or not all(f.is_file() for f in built.values()):
             text = (out.stderr or out.stdout).strip()
             tail = "\n    ".join(text.splitlines()[-6:])
             return None, f"compiling failed: {_cause(text)}):\n    {tail}"
         info = {"abi": abi, "cython": cython, TYPED: True,
                 "sources": {m: source_hash(str(pkg), m) for m in MODULES}}
-        _store(cache, list(built.values()), info)
+        _store(cache, {_rel(m) + abi: f for m, f in built.items()}, info)
     return cache, "compiled"
 
 
-def _store(cache: Path, files, info: dict) -> None:
-    """Put ``files`` and the manifest ``info`` into the cache folder ``cache``, whole or not at all."""
+def _rel(module: str) -> str:
+    """The path of ``module`` (dotted) in the package, without suffix: ``vehicle.full_car`` -> ``vehicle/full_car``."""
+    return module.replace(".", "/")
+
+
+def member(f: Path) -> str:
+    """The path in the package of a file of a cache folder that :func:`compiled_files` returned (its extension
+    modules sit where their sources are: ``vehicle/full_car.cpython-311-x86_64-linux-gnu.so``)."""
+    return Path(*Path(f).relative_to(cache_root()).parts[1:]).as_posix()
+
+
+def _files(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.rglob("*") if p.is_file())
+
+
+def _store(cache: Path, files: dict, info: dict) -> None:
+    """Put ``files`` (path in the package -> file) and the manifest ``info`` into the cache folder ``cache``,
+    whole or not at all."""
     cache.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=".tmp-", dir=cache.parent))
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(staging, 0o777 & ~umask)  # mkdtemp's 0700 would ignore the umask
-    for f in files:
-        shutil.copy2(f, staging / Path(f).name)
+    for rel, f in files.items():
+        (staging / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(f, staging / rel)
     (staging / MANIFEST).write_text(json.dumps(info, indent=1) + "\n")
     try:
         os.replace(staging, cache)  # whole or not at all (a concurrent build may win)
@@ -244,7 +264,7 @@ def compiled_files(progress=print) -> tuple[list[Path], str]:
     version = cython_version()
     if version is None:
         return [], "per-step code: pure Python (Cython is not installed: pip install cython)"
-    missing = [m + ".pxd" for m in MODULES if not (PACKAGE_DIR / (m + ".pxd")).is_file()]
+    missing = [_rel(m) + ".pxd" for m in MODULES if not (PACKAGE_DIR / (_rel(m) + ".pxd")).is_file()]
     if missing:  # compiled without them, the modules would be untyped Python objects: ~20x slower
         return [], (f"per-step code: pure Python (the C type declarations {', '.join(missing)} are missing "
                     f"from {PACKAGE_DIR}: an incomplete install; reinstall vga-fmu)")
@@ -277,14 +297,15 @@ def compiled_files(progress=print) -> tuple[list[Path], str]:
     if skipped:
         note += "; not for " + "; ".join(skipped)
     if len(folders) == 1:
-        return sorted(own.iterdir()), note
+        return _files(own), note
     combined = cache_root() / ("multi-" + hashlib.sha1("|".join(f.name for f in folders.values()).encode())
                                 .hexdigest()[:16])
     if not (combined / MANIFEST).is_file():
         info = json.loads((own / MANIFEST).read_text())
         info["abis"] = others
-        _store(combined, [f for d in folders.values() for f in sorted(d.iterdir()) if f.name != MANIFEST], info)
-    return sorted(combined.iterdir()), note
+        _store(combined, {f.relative_to(d).as_posix(): f for d in folders.values() for f in _files(d)
+                          if f.name != MANIFEST}, info)
+    return _files(combined), note
 
 
 def install(files, dest: Path) -> None:
@@ -293,12 +314,13 @@ def install(files, dest: Path) -> None:
     dest = Path(dest)
     mine = [f for f in files if f.name == MANIFEST]
     if mine and (dest / MANIFEST).is_file() and (dest / MANIFEST).read_bytes() == mine[0].read_bytes() \
-            and all((dest / f.name).is_file() for f in files):
+            and all((dest / member(f)).is_file() for f in files):
         return  # already there (a running process may have them loaded: leave them)
     for f in files:
-        tmp = dest / f".{f.name}.tmp"
+        target = dest / member(f)
+        tmp = target.with_name(f".{target.name}.tmp")
         shutil.copy2(f, tmp)
-        os.replace(tmp, dest / f.name)
+        os.replace(tmp, target)
 
 
 if __name__ == "__main__":  # its command line: vga_fmu.cli.cython_build

@@ -285,6 +285,28 @@ def static_deflection(p: FullCarParameters, u) -> list[float]:
     return [r[0] for r in _solve(K, rhs)]
 
 
+def _composed_map(A, B, h: float, dt_vehicle: float):
+    """(P, G) of :meth:`FullCar._step_map`: the trapezoidal substeps of at most dt_vehicle over h composed."""
+    n = max(1, math.ceil(h / dt_vehicle - 1e-9))
+    hs = h / n
+    Phi, Gam = trapezoidal_matrices(A, B, hs)
+
+    def run(x, w):
+        u0, du = w[:10], w[10:]
+        for j in range(n):
+            s0, s1 = j * hs, (j + 1) * hs
+            us = ([u0[k] + du[k] * s0 + u0[k] + du[k] * s1 for k in range(8)]
+                  + [2.0 * du[k] for k in range(4, 8)]  # z_r' = the slope of z_r
+                  + [u0[k] + du[k] * s0 + u0[k] + du[k] * s1 for k in (8, 9)])
+            x = [sum(map(mul, P, x)) + sum(map(mul, G, us)) for P, G in zip(Phi, Gam)]
+        return x
+
+    zero_w = [0.0] * 20
+    cols_x = [run([1.0 if r == c else 0.0 for r in range(14)], zero_w) for c in range(14)]
+    cols_w = [run([0.0] * 14, [1.0 if r == c else 0.0 for r in range(20)]) for c in range(20)]
+    return [tuple(col[r] for col in cols_x) for r in range(14)], [tuple(col[r] for col in cols_w) for r in range(14)]
+
+
 class FullCar:
     """The full car of (F1)-(F11): four actuator forces, four road heights, a_x and a_y in.
 
@@ -307,6 +329,9 @@ class FullCar:
         self.x = [0.0] * 14
         self._cache: dict[float, tuple] = {}
         self._es = travel_vectors(self.p)
+        p = self.p  # the parameters the per-step methods read, held as plain floats
+        self._F0, self._k_t, self._c_t, self._MR, self._l = p.F_nom, p.k_t, p.c_t, p.MR, p.l
+        self._x_seat, self._y_seat = p.x_seat, p.y_seat
 
     def get_state(self) -> list[float]:
         return list(self.x)
@@ -337,11 +362,11 @@ class FullCar:
     def state_outputs(self) -> tuple:
         """The outputs of the state alone, named in :data:`STATE_OUTPUTS`: the body's heave, pitch and
         roll and their rates, then per corner the travels (F5), their rates and the wishbone angles (V1)."""
-        p, x = self.p, self.x
+        x = self.x
         q, v = x[:7], x[7:]
         e0, e1, e2, e3 = self._es
         s0, s1, s2, s3 = dot(e0, q), dot(e1, q), dot(e2, q), dot(e3, q)
-        MR, l = p.MR, p.l
+        MR, l = self._MR, self._l
         return (q[0], v[0], q[1], v[1], q[2], v[2], s0, s1, s2, s3, dot(e0, v), dot(e1, v), dot(e2, v), dot(e3, v),
                 alpha_of_travel(MR * s0, l), alpha_of_travel(MR * s1, l), alpha_of_travel(MR * s2, l),
                 alpha_of_travel(MR * s3, l))
@@ -349,43 +374,24 @@ class FullCar:
     def direct_outputs(self, F_act, z_r, dz_r, a_x: float, a_y: float) -> tuple:
         """The outputs that depend directly on the inputs, named in :data:`DIRECT_OUTPUTS`: the heave
         acceleration at the centre of gravity and at the seat, and the dynamic tyre loads."""
-        p, x = self.p, self.x
-        F0 = p.F_nom
+        x = self.x
+        F0 = self._F0
         u = [F_act[0] - F0, F_act[1] - F0, F_act[2] - F0, F_act[3] - F0, *z_r, *dz_r, a_x, a_y]  # as _u
         z2, th2, ph2 = affine(self._A_acc, x, self._B_acc, u)  # rows 7-9 of x' = A x + B u
-        k_t, c_t = p.k_t, p.c_t
-        return (z2, z2 - p.x_seat * th2 + p.y_seat * ph2,
+        k_t, c_t = self._k_t, self._c_t
+        return (z2, z2 - self._x_seat * th2 + self._y_seat * ph2,
                 k_t * (z_r[0] - x[3]) + c_t * (dz_r[0] - x[10]), k_t * (z_r[1] - x[4]) + c_t * (dz_r[1] - x[11]),
                 k_t * (z_r[2] - x[5]) + c_t * (dz_r[2] - x[12]), k_t * (z_r[3] - x[6]) + c_t * (dz_r[3] - x[13]))
 
     def _step_map(self, h: float):
         """(P, G): x(h) = P x0 + G w over a step h, w = [u0' (10), du (10)] with
-        u0' = [F_act - F_nom x4, z_r x4, a_x, a_y]: the trapezoidal substeps composed."""
+        u0' = [F_act - F_nom x4, z_r x4, a_x, a_y]: the trapezoidal substeps composed (cached per h)."""
         m = self._cache.get(h)
         if m is not None:
             return m
         if len(self._cache) > 32:
             self._cache.clear()
-        n = max(1, math.ceil(h / self.dt_vehicle - 1e-9))
-        hs = h / n
-        Phi, Gam = trapezoidal_matrices(self.A, self.B, hs)
-
-        def run(x, w):
-            u0, du = w[:10], w[10:]
-            for j in range(n):
-                s0, s1 = j * hs, (j + 1) * hs
-                us = ([u0[k] + du[k] * s0 + u0[k] + du[k] * s1 for k in range(8)]
-                      + [2.0 * du[k] for k in range(4, 8)]  # z_r' = the slope of z_r
-                      + [u0[k] + du[k] * s0 + u0[k] + du[k] * s1 for k in (8, 9)])
-                x = [sum(map(mul, P, x)) + sum(map(mul, G, us)) for P, G in zip(Phi, Gam)]
-            return x
-
-        zero_w = [0.0] * 20
-        cols_x = [run([1.0 if r == c else 0.0 for r in range(14)], zero_w) for c in range(14)]
-        cols_w = [run([0.0] * 14, [1.0 if r == c else 0.0 for r in range(20)]) for c in range(20)]
-        P = [tuple(col[r] for col in cols_x) for r in range(14)]
-        G = [tuple(col[r] for col in cols_w) for r in range(14)]
-        m = self._cache[h] = (P, G)
+        m = self._cache[h] = _composed_map(self.A, self.B, h, self.dt_vehicle)
         return m
 
     def advance(self, *args) -> None:
@@ -394,7 +400,7 @@ class FullCar:
         if len(du) != N_INPUTS:
             raise TypeError(f"advance takes {N_INPUTS} inputs, h and {N_INPUTS} slopes")
         P, G = self._step_map(h)
-        F0 = self.p.F_nom
+        F0 = self._F0
         w = [f - F0 for f in u0[:4]] + list(u0[4:]) + list(du)
         x = self.x
         self.x = affine(P, x, G, w)

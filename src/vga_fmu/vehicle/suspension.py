@@ -145,6 +145,7 @@ class FullCarControl:
         self.mh = (p.m_body * p.pitch_arm, p.m_body * p.roll_arm)
         self.bounds = (4 * F_level_max, 2 * self.L * F_att_max, (p.t_f + p.t_r) * F_att_max)
         self.h_f = self.F_Iz = self.M_Iy = self.M_Ix = 0.0
+        self._a_f, self._b_r, self._t_f, self._t_r, self._MR = p.a_f, p.b_r, p.t_f, p.t_r, p.MR  # per step
         self.ride_model = bool(ride_model)
         self.F_m = [0.0] * 4
         self.F_m_prev = [0.0] * 4
@@ -224,16 +225,24 @@ class FullCarControl:
              + self.F_m + self.F_m_prev + self.u_prev + self.x_w)
         return [-sum(k * v for k, v in zip(row, y)) for row in self.K]
 
+    def _advance_model(self, F, h, travels, travel_rates, body, a_x, a_y) -> None:
+        """The model mode's part of :meth:`advance`: x_w and F_m of (C7) over h, for the unbounded F."""
+        a, b, Pw, Gw = self._step_map(h)
+        lo, hi = self.F_min, self.F_max
+        u = [(lo if f < lo else hi if f > hi else f) - self.F_nom for f in F]
+        acc = self.seat_acceleration(travels, travel_rates, body, a_x, a_y)
+        self.x_w = [sum(p * x for p, x in zip(P, self.x_w)) + g * acc for P, g in zip(Pw, Gw)]
+        F_m = [a * f + (1.0 - a) * v + b * (v - v0) for f, v, v0 in zip(self.F_m, u, self.u_prev)]  # (C9)
+        self.F_m_prev, self.F_m, self.u_prev = self.F_m, F_m, u
+
     def modal_travels(self, travels) -> tuple[float, float, float]:
         """(h_s, theta_s, phi_s) of (C1)."""
         fl, fr, rl, rr = travels
-        p = self.p
         return ((fl + fr + rl + rr) / 4, ((rl + rr) - (fl + fr)) / (2 * self.L),
-                ((fl - fr) / p.t_f + (rl - rr) / p.t_r) / 2)
+                ((fl - fr) / self._t_f + (rl - rr) / self._t_r) / 2)
 
     def _unbounded(self, v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates=(0.0,) * 4,
                    body=(0.0,) * 3, road=(0.0,) * 4) -> list[float]:
-        p = self.p
         h_s, th_s, ph_s = self.modal_travels(travels)
         h = self.h_f if self.T_level > 0.0 else h_s
         mh_x, mh_y = self.mh  # m (h - h_pc), m (h - h_rc)
@@ -242,10 +251,10 @@ class FullCarControl:
         M_y = -self.S_th * (c * pitch_rate + ka * th_s) - self.M_Iy + self.k_ff * mh_x * a_x  # (C3)
         M_x = -self.S_ph * (c * roll_rate + ka * ph_s) - self.M_Ix - self.k_ff * mh_y * a_y  # (C4)
         L, rf = self.L, self.roll_split_f
-        front = F_z * p.b_r / (2 * L) - M_y / (2 * L)  # (C5)
-        rear = F_z * p.a_f / (2 * L) + M_y / (2 * L)
-        rx_f, rx_r = rf * M_x / p.t_f, (1.0 - rf) * M_x / p.t_r
-        F0, r = self.F_nom, 1.0 / p.MR  # (C6): wheel forces to actuator forces
+        front = F_z * self._b_r / (2 * L) - M_y / (2 * L)  # (C5)
+        rear = F_z * self._a_f / (2 * L) + M_y / (2 * L)
+        rx_f, rx_r = rf * M_x / self._t_f, (1.0 - rf) * M_x / self._t_r
+        F0, r = self.F_nom, 1.0 / self._MR  # (C6): wheel forces to actuator forces
         out = [F0 + front * r + rx_f * r, F0 + front * r - rx_f * r, F0 + rear * r + rx_r * r,
                F0 + rear * r - rx_r * r]
         if self.K is not None:  # (C7)
@@ -279,13 +288,7 @@ class FullCarControl:
             F = self._unbounded(v_z, pitch_rate, roll_rate, travels, a_x, a_y, travel_rates, body, road)
         self._memo = None  # the state changes
         if self.K is not None:
-            a, b, Pw, Gw = self._step_map(h)
-            lo, hi = self.F_min, self.F_max
-            u = [(lo if f < lo else hi if f > hi else f) - self.F_nom for f in F]
-            acc = self.seat_acceleration(travels, travel_rates, body, a_x, a_y)
-            self.x_w = [sum(p * x for p, x in zip(P, self.x_w)) + g * acc for P, g in zip(Pw, Gw)]
-            F_m = [a * f + (1.0 - a) * v + b * (v - v0) for f, v, v0 in zip(self.F_m, u, self.u_prev)]  # (C9)
-            self.F_m_prev, self.F_m, self.u_prev = self.F_m, F_m, u
+            self._advance_model(F, h, travels, travel_rates, body, a_x, a_y)
         h_s, th_s, ph_s = self.modal_travels(travels)
         T = self.T_level
         if T > 0.0:
