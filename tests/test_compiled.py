@@ -190,3 +190,68 @@ def test_vga_fmu_info_says_which_path_an_fmu_runs(compiled_build, fmu_paths, tmp
     pure = build_one("VgaKinematics", tmp_path, compiled=None)
     assert main(["info", str(pure)]) == 0
     assert "per-step code: pure Python (the FMU was built without compiled modules)" in capsys.readouterr().out
+
+
+VEHICLE = """
+import json, math, sys
+from vga_fmu import compiled
+from vga_fmu.coupling import Coupled
+from vga_fmu.vehicle.full_car import CORNERS, FullCar
+from vga_fmu.vehicle.suspension import FullCarControl
+rows = []
+for ride_model in (False, True):  # the modal skyhook and the LQR of (C7)
+    car, ctl = Coupled(FullCar(), 10), FullCarControl(ride_model=ride_model)
+    F = [ctl.F_nom] * 4
+    for k in range(600):  # the car on a rough road at 1 ms, the controller closing the loop (Gauss-Seidel)
+        t = k * 1e-3
+        z = [0.02 * math.sin(2 * math.pi * (1.3 + 0.7 * j) * t + j) for j in range(4)]
+        y = car.model.evaluate(F, z, a_x=0.5 * math.sin(t), a_y=1.0 * math.sin(2 * t))
+        tr, rt = [y[f"travel_{c}"] for c in CORNERS], [y[f"travel_rate_{c}"] for c in CORNERS]
+        args = (y["v_z"], y["pitch_rate"], y["roll_rate"], tr, 0.5 * math.sin(t), 1.0 * math.sin(2 * t), rt,
+                (y["z"], y["pitch"], y["roll"]), z)
+        F = ctl.F_ref(*args)
+        ctl.advance(*args[:6], 1e-3, *args[6:])
+        car.step((*F, *z, 0.5 * math.sin(t), 1.0 * math.sin(2 * t)), 1e-3)
+        rows.append([v.hex() for v in list(y.values()) + F + car.get_state() + ctl.get_state()])
+mods = {m: sys.modules["vga_fmu." + m].__file__ for m in ("vehicle.full_car", "vehicle.suspension")}
+static = [not (c.__flags__ & (1 << 9)) for c in (FullCar, FullCarControl)]  # Py_TPFLAGS_HEAPTYPE: a Python class
+print(json.dumps({"path": compiled.status()["path"], "rows": rows, "files": mods, "static": static}))
+"""
+
+BUNDLED = """
+import json, sys
+import numpy as np
+from fmpy import simulate_fmu
+t = np.arange(0, 0.2 + 5e-4, 1e-3)
+sig = np.array([(x, 3400 + 300 * np.sin(30 * x), 0.01 * np.sin(20 * x)) for x in t],
+               dtype=[('time', float), ('F_act_FL', float), ('z_r_FL', float)])
+r = simulate_fmu(sys.argv[1], stop_time=0.2, output_interval=1e-3, input=sig)
+files = {n: getattr(m, "__file__", "") for n, m in sys.modules.items() if n.endswith(".vehicle.full_car")}
+print(json.dumps({"rows": [[float(r[n][k]).hex() for n in r.dtype.names] for k in range(len(r))], "files": files}))
+"""
+
+
+def test_the_full_car_and_its_controller_run_compiled_and_agree_bit_for_bit(compiled_build, fmu_paths, tmp_path):
+    """The vehicle subpackage's per-step modules (vehicle.full_car, vehicle.suspension) are compiled too: in
+    the library their classes are the C types of their .pxd, and both controller laws give, closing the
+    loop over the car, the same outputs and states as the .py; the FullCar FMU bundles them under its
+    private package and runs them, and with VGA_FMU_PURE_PYTHON=1 their sources, to the same bits."""
+    fast = _fresh(VEHICLE, pure=False, cwd=tmp_path)
+    slow = _fresh(VEHICLE, pure=True, cwd=tmp_path)
+    assert fast["path"] == "compiled" and all(f.endswith(compiled.abi_tag()) for f in fast["files"].values())
+    assert fast["static"] == [True, True]
+    assert slow["path"] == "python" and all(f.endswith(".py") for f in slow["files"].values())
+    assert slow["static"] == [False, False]
+    assert fast["rows"] == slow["rows"]
+    assert len({row[1] for row in fast["rows"]}) > 500  # the body really moves
+    path = fmu_paths["FullCar"]
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+    assert f"resources/vga_fmu/vehicle/full_car{compiled.abi_tag()}" in names
+    assert "resources/vga_fmu/vehicle/full_car.pxd" in names
+    f_fast = _fresh(BUNDLED, path, pure=False, cwd=tmp_path)
+    f_slow = _fresh(BUNDLED, path, pure=True, cwd=tmp_path)
+    assert [n.split(".", 1)[0] != "vga_fmu" for n in f_fast["files"]] == [True]  # the private package only
+    assert all(f.endswith(compiled.abi_tag()) for f in f_fast["files"].values()), f_fast["files"]
+    assert all(f.endswith("full_car.py") for f in f_slow["files"].values()), f_slow["files"]
+    assert f_fast["rows"] == f_slow["rows"]
