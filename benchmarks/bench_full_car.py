@@ -20,7 +20,9 @@ a 1 ms step of the car against that of the trivial pythonfmu FMU of
 benchmarks/bench_actuator.py (2 inputs, 7 outputs, y = 2 u), stepped in the
 same process in rounds interleaved with the car's: ratios, not absolute times.
 With --split, also where a step of the direct backend goes: the CPU time of
-each component's do_step, get_real and set_real (all its instances).
+each component's do_step, get_real and set_real (all its instances), and the
+cost of the master's own loop on the fmu backend (the same run with the
+components' step calls made no-ops).
 """
 
 from __future__ import annotations
@@ -126,6 +128,26 @@ def split(stop: float, fmu_dir: str) -> dict:
     return {"loop_us": 1e6 * _CPU[-1] / n, "calls_us": {f"{c}.{m}": 1e6 * v / n for (c, m), v in spent.items()}}
 
 
+def master_alone(stop: float, fmu_dir: str) -> float:
+    """CPU microseconds per 1 ms step of the master's own loop on the fmu backend: the same run with each
+    component's step calls (read_pre, gs_step) made no-ops after the components are opened and bound, so
+    that what remains is the loop, the external inputs, the events and the recorder."""
+    real = algorithm.Master._run
+
+    def hollow(self, progress=None):
+        for c in self.comps.values():
+            c.gs_step = lambda t, h: None
+            c.read_pre = lambda t: None
+        return real(self, progress)
+
+    algorithm.Master._run = hollow
+    try:
+        run_scenario(scenario(stop), backend="fmu", fmu_dir=fmu_dir, plots=False)
+    finally:
+        algorithm.Master._run = real
+    return 1e6 * _CPU[-1] / round(stop / 1e-3)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--stop", type=float, default=5.0, help="simulated time per run [s]")
@@ -172,6 +194,9 @@ def main(argv=None) -> int:
         print(f"  direct, CPU us per 1 ms step of each component's do_step + get_real + set_real (all instances), "
               f"of {sp['loop_us']:.0f} us for the loop: "
               + ", ".join(f"{c} {us:.0f}" for c, us in sorted(per.items(), key=lambda kv: -kv[1])))
+        sp["master_alone_us"] = master = master_alone(args.stop, args.fmu_dir)
+        print(f"  fmu, CPU us per 1 ms step of the master's own loop (the components' step calls made no-ops): "
+              f"{master:.1f}")
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
     return 0
