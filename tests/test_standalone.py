@@ -137,6 +137,21 @@ def test_fmi3_loader_exports_every_fmi3_function_of_pythonfmu3s_wrapper(tmp_path
     assert exported(loader) == exported(wrapper) and len(exported(loader)) > 70
 
 
+def test_tracing_the_imports_leaves_no_extraction_behind(fmu_paths, tmp_path, monkeypatch):
+    """The build runs the FMUs in a child to find the standard-library files they import; the child
+    extracts each FMU into its temporary folder, which the build removes when the child has ended (it once
+    left 2 MB per FMU and standalone build in /tmp, and filled the disk of a machine that built often)."""
+    import tempfile
+
+    from vga_fmu.fmi.standalone import traced_stdlib
+
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    monkeypatch.setattr(tempfile, "tempdir", None)  # read TMPDIR again
+    files = traced_stdlib([fmu_paths["VgaKinematics"]])
+    assert "json/__init__.py" in files and "warnings.py" in files, files
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_build_standalone_refuses_an_unknown_name_before_building(capsys):
     from vga_fmu.cli import main
 

@@ -134,13 +134,16 @@ def traced_stdlib(fmus) -> list[str]:
     code = _TRACE.replace("files = set()", "import importlib\nfor m in %r:\n    importlib.import_module(m)\n"
                           "files = set()" % (EXTRA_MODULES,))
     files: set[str] = set()
-    for pure in ("0", "1"):  # the compiled and the pure-Python per-step path (VGA_FMU_PURE_PYTHON in the host)
-        r = subprocess.run([sys.executable, "-I", "-S", "-c", code, *map(str, fmus)], capture_output=True,
-                           text=True, env={**os.environ, "VGA_FMU_EXIT_GUARD": "0", "VGA_FMU_PURE_PYTHON": pure})
-        if r.returncode != 0:
-            raise StandaloneError(f"tracing the standard-library imports of {', '.join(map(str, fmus))} failed:\n"
-                                  f"{r.stderr[-3000:]}")
-        files |= set(json.loads(r.stdout.strip().splitlines()[-1]))
+    # the child extracts each FMU into its temporary folder (TMPDIR): this one, removed when it has ended
+    with tempfile.TemporaryDirectory(prefix="vgafmu_trace_") as scratch:
+        for pure in ("0", "1"):  # the compiled and the pure-Python per-step path (VGA_FMU_PURE_PYTHON in the host)
+            r = subprocess.run([sys.executable, "-I", "-S", "-c", code, *map(str, fmus)], capture_output=True,
+                               text=True, env={**os.environ, "VGA_FMU_EXIT_GUARD": "0", "VGA_FMU_PURE_PYTHON": pure,
+                                               "TMPDIR": scratch})
+            if r.returncode != 0:
+                raise StandaloneError(f"tracing the standard-library imports of {', '.join(map(str, fmus))} "
+                                      f"failed:\n{r.stderr[-3000:]}")
+            files |= set(json.loads(r.stdout.strip().splitlines()[-1]))
     for f in list(files):  # every package on the way
         parts = Path(f).parts[:-1]
         for k in range(1, len(parts) + 1):
