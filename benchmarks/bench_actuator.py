@@ -220,8 +220,11 @@ class LowLevel:
         return wall, first
 
     def free(self):
+        import shutil
+
         self.fmu.terminate()
         self.fmu.freeInstance()
+        shutil.rmtree(self.fmu.unzipDirectory, ignore_errors=True)  # _instance extracted it
 
 
 def library(pure):

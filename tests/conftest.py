@@ -151,6 +151,20 @@ def pytest_warning_recorded(warning_message, when, nodeid, location):
 _FMPY_LOGGERS = {}  # logger function -> (its thunk, a callbacks struct): kept alive for the process
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _temporary_folder(tmp_path_factory):
+    """This process's temporary files (fmpy's ``extract``, ``tempfile.mkdtemp``, the master's extractions) go
+    into a folder of this pytest session, not the system's: the test helpers that extract an FMU to drive it
+    (tests/fmuhost.py, ...) do not remove it, and left 1-2 GB of extracted FMUs in /tmp per run of the suite
+    (8 MB each with the compiled code for four Pythons). pytest keeps the last three sessions' folders."""
+    import tempfile
+
+    saved = tempfile.tempdir
+    tempfile.tempdir = str(tmp_path_factory.mktemp("tmp"))
+    yield
+    tempfile.tempdir = saved
+
+
 @pytest.fixture(autouse=True)
 def _fmpy_log_proxy_restored():
     """After each test, point fmpy's native log proxy back at the process's standing logger.
