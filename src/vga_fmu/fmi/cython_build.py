@@ -27,7 +27,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..compiled import ENV_PURE, MANIFEST, MODULES, TYPED, abi_tag, source_hash
+from ..compiled import ENV_PURE, MANIFEST, MODULES, TYPED, abi_tag, module_path, source_hash
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # .../vga_fmu
 
@@ -196,7 +196,7 @@ def _compile_one(python: str, abi: str, cython: str, key: str, progress) -> tupl
         pkg.mkdir()
         (pkg / "__init__.py").write_text("")
         for m in MODULES:
-            rel = _rel(m)
+            rel = module_path("", m)
             (pkg / rel).parent.mkdir(parents=True, exist_ok=True)
             (pkg / rel).with_name("__init__.py").touch()  # a subpackage: Cython names the module from these
             for ext in (".py", ".pxd"):
@@ -206,20 +206,15 @@ def _compile_one(python: str, abi: str, cython: str, key: str, progress) -> tupl
                                  capture_output=True, text=True, timeout=900)
         except (OSError, subprocess.TimeoutExpired) as e:
             return None, f"the compiler did not run: {e})"
-        built = {m: pkg / (_rel(m) + abi) for m in MODULES}
+        built = {m: pkg / (module_path("", m) + abi) for m in MODULES}
         if out.returncode != 0 or not all(f.is_file() for f in built.values()):
             text = (out.stderr or out.stdout).strip()
             tail = "\n    ".join(text.splitlines()[-6:])
             return None, f"compiling failed: {_cause(text)}):\n    {tail}"
         info = {"abi": abi, "cython": cython, TYPED: True,
                 "sources": {m: source_hash(str(pkg), m) for m in MODULES}}
-        _store(cache, {_rel(m) + abi: f for m, f in built.items()}, info)
+        _store(cache, {module_path("", m) + abi: f for m, f in built.items()}, info)
     return cache, "compiled"
-
-
-def _rel(module: str) -> str:
-    """The path of ``module`` (dotted) in the package, without suffix: ``vehicle.full_car`` -> ``vehicle/full_car``."""
-    return module.replace(".", "/")
 
 
 def member(f: Path) -> str:
@@ -264,7 +259,8 @@ def compiled_files(progress=print) -> tuple[list[Path], str]:
     version = cython_version()
     if version is None:
         return [], "per-step code: pure Python (Cython is not installed: pip install cython)"
-    missing = [_rel(m) + ".pxd" for m in MODULES if not (PACKAGE_DIR / (_rel(m) + ".pxd")).is_file()]
+    missing = [module_path("", m) + ".pxd" for m in MODULES
+               if not os.path.isfile(module_path(str(PACKAGE_DIR), m) + ".pxd")]
     if missing:  # compiled without them, the modules would be untyped Python objects: ~20x slower
         return [], (f"per-step code: pure Python (the C type declarations {', '.join(missing)} are missing "
                     f"from {PACKAGE_DIR}: an incomplete install; reinstall vga-fmu)")
